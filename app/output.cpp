@@ -3,9 +3,14 @@
 
 #include "model/errors.h"
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
-#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 
@@ -42,33 +47,39 @@ std::string padded(std::string s) {
 
 StoStream::StoStream(const std::string& path, const std::string& name,
                      const std::vector<std::string>& labels)
-    : m_path(path), m_out(path, std::ios::out | std::ios::trunc) {
-  if (!m_out) throw InputError(path + ": cannot open for writing");
-  m_out << name << "\nversion=1\n";
-  m_rowsAt = m_out.tellp();
-  m_out << padded("status=running") << "\nnColumns=" << labels.size() + 1
-        << "\ninDegrees=no\nendheader\ntime";
-  for (const std::string& l : labels) m_out << "\t" << l;
-  m_out << "\n" << std::flush;
+    : m_out(path) {
+  std::ostream& out = m_out.stream();
+  out << name << "\nversion=1\n";
+  m_rowsAt = out.tellp();
+  out << padded("status=running") << "\nnColumns=" << labels.size() + 1
+      << "\ninDegrees=no\nendheader\ntime";
+  for (const std::string& l : labels) out << "\t" << l;
+  out << "\n";
+  m_out.flush();
 }
 
 void StoStream::append(double time, const Eigen::VectorXd& row) {
+  std::ostream& out = m_out.stream();
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.12g", time);
-  m_out << buf;
+  out << buf;
   for (Eigen::Index k = 0; k < row.size(); ++k) {
     std::snprintf(buf, sizeof buf, "%.12g", row[k]);
-    m_out << "\t" << buf;
+    out << "\t" << buf;
   }
-  m_out << "\n" << std::flush;
+  out << "\n";
+  m_out.flush();  // a failed write stops the run at this row, naming the file
   ++m_rows;
 }
 
 void StoStream::finish() {
-  m_out.seekp(m_rowsAt);
-  m_out << padded("nRows=" + std::to_string(m_rows));
-  m_out.close();
-  if (!m_out) throw InputError(m_path + ": write failed");
+  m_out.stream().seekp(m_rowsAt);
+  m_out.stream() << padded("nRows=" + std::to_string(m_rows));
+  m_out.commit();
+}
+
+void writeJson(const std::string& path, const nlohmann::json& j) {
+  writeTextFile(path, j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 double median(std::vector<double> v) {
@@ -76,6 +87,21 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+CLI::Validator numberIn(double lo, double hi) {
+  char range[64];
+  std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
+  const std::string text = range;
+  return CLI::Validator(
+      [lo, hi, text](std::string& value) {
+        char* end = nullptr;
+        const double v = std::strtod(value.c_str(), &end);
+        if (value.empty() || *end != '\0' || !(v >= lo && v <= hi))
+          return "expects a number in " + text + ", got '" + value + "'";
+        return std::string();
+      },
+      "NUMBER in " + text);
 }
 
 std::pair<double, double> parsePair(const std::string& text, const std::string& option,
@@ -96,20 +122,36 @@ void parseTimeRange(const std::string& text, double& t0, double& t1) {
   if (!(t1 > t0)) throw InputError("--time " + text + ": T1 must exceed T0");
 }
 
-bool drawFigures(const std::string& kind, const std::string& dir) {
+std::string runProgram(const std::vector<std::string>& argv) {
+  SINEW_ASSERT(!argv.empty());
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  const int spawned = ::posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ);
+  if (spawned != 0) return "cannot run " + argv[0] + ": " + std::strerror(spawned);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return "waiting for " + argv[0] + ": " + std::strerror(errno);
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
+  if (WIFEXITED(status))
+    return argv[0] + " exited with status " + std::to_string(WEXITSTATUS(status));
+  return argv[0] + " was killed by signal " + std::to_string(WTERMSIG(status));
+}
+
+std::string drawFiguresOrWhyNot(const std::string& kind, const std::string& dir) {
   const std::string python = "/usr/bin/python3";
   const std::string script = std::string(SINEW_SOURCE_DIR) + "/scripts/plot.py";
-  if (!std::filesystem::exists(python) || !std::filesystem::exists(script)) {
-    std::cerr << "sinew: warning: figures skipped (" << python << " or " << script << " missing)\n";
-    return false;
-  }
-  const std::string cmd = python + " '" + script + "' " + kind + " '" + dir + "'";
-  if (std::system(cmd.c_str()) != 0) {
-    std::cerr << "sinew: warning: figures skipped: '" << cmd
-              << "' failed (is python3-matplotlib installed?)\n";
-    return false;
-  }
-  return true;
+  for (const std::string& needed : {python, script})
+    if (::access(needed.c_str(), R_OK) != 0) return needed + ": " + std::strerror(errno);
+  const std::string why = runProgram({python, script, kind, dir});
+  return why.empty() ? why : why + " (" + script + "'s own messages are above)";
+}
+
+bool drawFigures(const std::string& kind, const std::string& dir) {
+  const std::string why = drawFiguresOrWhyNot(kind, dir);
+  if (!why.empty()) std::cerr << "sinew: warning: figures skipped: " << why << "\n";
+  return why.empty();
 }
 
 }  // namespace sinew::app

@@ -2,11 +2,12 @@
 // conversions of Eigen vectors, output directories, and figures drawn by scripts/plot.py.
 #pragma once
 
+#include "capture/io/output_file.h"
 #include "capture/io/time_series.h"
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include <fstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,8 +20,9 @@ void makeDirectory(const std::string& dir);
 TimeSeries table(const std::string& name, const Eigen::VectorXd& time,
                  const std::vector<std::string>& labels, const Eigen::MatrixXd& data);
 nlohmann::json toJson(const Eigen::VectorXd& v);
-/** A .sto written a row at a time and flushed, so an interrupted run keeps every finished row;
- * the header's "status=running" becomes "nRows=N" at finish(). */
+/** A .sto written a row at a time as frames finish (aside, capture/io/output_file.h); the
+ * header's "status=running" becomes "nRows=N" at finish(), which puts the file in place, so an
+ * interrupted run (SIGINT/SIGTERM, app/interrupt.h) keeps every finished row. */
 class StoStream {
  public:
   StoStream(const std::string& path, const std::string& name,
@@ -29,22 +31,35 @@ class StoStream {
   void finish();
 
  private:
-  std::string m_path;
-  std::ofstream m_out;
+  OutputFile m_out;
   std::streampos m_rowsAt;
   int m_rows = 0;
 };
 
+/** Writes j (indented) to path through an OutputFile; text that is not UTF-8 is written with
+ * U+FFFD in its place rather than failing after the other results are written. */
+void writeJson(const std::string& path, const nlohmann::json& j);
+
 /** Median of v (0 when empty). */
 double median(std::vector<double> v);
+/** A CLI11 check: the option's value is a number in [lo, hi] (its message prints both in %g, so
+ * 1e-14 does not read as 0.000000). */
+CLI::Validator numberIn(double lo, double hi);
 /** "A,B" as two numbers; InputError naming the option and what it expects otherwise. */
 std::pair<double, double> parsePair(const std::string& text, const std::string& option,
                                     const std::string& expected);
 /** --time T0,T1 with T1 > T0. */
 void parseTimeRange(const std::string& text, double& t0, double& t1);
 
-/** Runs scripts/plot.py KIND DIR with Debian's python3 (matplotlib); warns and returns false when
- * that is not available, so data outputs never depend on it. */
+/** Runs the program argv[0] (an absolute path) with the arguments argv and waits for it. No shell
+ * is involved, so nothing in the arguments (quotes, ';', '$') is interpreted. "" when it exited
+ * with status 0, otherwise why not ("... exited with status 1", "cannot run ...: ..."). */
+std::string runProgram(const std::vector<std::string>& argv);
+/** Runs scripts/plot.py KIND DIR with Debian's python3 (matplotlib) through runProgram; "" when
+ * the figures were drawn, otherwise the reason. */
+std::string drawFiguresOrWhyNot(const std::string& kind, const std::string& dir);
+/** drawFiguresOrWhyNot, warning with the reason and returning false when the figures were not
+ * drawn, so data outputs never depend on them. */
 bool drawFigures(const std::string& kind, const std::string& dir);
 
 }  // namespace sinew::app

@@ -71,6 +71,7 @@ AnalogData parseAnc(std::istream& in, const std::string& source) {
   std::vector<std::string> nameRow;
   while (io_detail::readLine(in, line)) {
     ++lineNo;
+    io_detail::requireUtf8(line, source + ":" + std::to_string(lineNo), "the header line");
     const std::vector<std::string> f = fields(line);
     if (f.empty()) continue;
     if (f[0] == "Name") {
@@ -87,6 +88,7 @@ AnalogData parseAnc(std::istream& in, const std::string& source) {
   const int nameLine = lineNo;
   const int nc = static_cast<int>(nameRow.size());
   d.names = nameRow;
+  io_detail::requireUniqueLabels(d.names, source + ":" + std::to_string(nameLine));
   auto headerNumber = [&](const std::string& key, double& out) {
     auto it = header.find(key);
     if (it == header.end()) return false;
@@ -156,6 +158,7 @@ AnalogData parseAnc(std::istream& in, const std::string& source) {
     double t = 0.0;
     if (!parseDouble(f[0], t) || !std::isfinite(t))
       throw InputError(where(lineNo) + "time is not a number: '" + f[0] + "'");
+    io_detail::checkSampleMagnitude(t, source + ":" + std::to_string(lineNo), "time");
     if (!times.empty() && !(t > times.back()))
       throw InputError(where(lineNo) + "time " + f[0] + " does not increase");
     times.push_back(t);
@@ -164,6 +167,8 @@ AnalogData parseAnc(std::istream& in, const std::string& source) {
       if (!parseDouble(f[c + 1], v) || !std::isfinite(v))
         throw InputError(where(lineNo) + "channel '" + d.names[c] + "': not a number: '" +
                          f[c + 1] + "'");
+      io_detail::checkSampleMagnitude(v, source + ":" + std::to_string(lineNo),
+                                      "channel '" + d.names[c] + "'");
       values.push_back(v);
     }
   }

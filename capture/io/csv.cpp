@@ -1,6 +1,7 @@
 // csv.cpp: see csv.h.
 #include "capture/io/csv.h"
 
+#include "capture/io/output_file.h"
 #include "capture/io/text_fields.h"
 #include "model/errors.h"
 
@@ -25,6 +26,7 @@ TimeSeries parseCsv(std::istream& in, const std::string& source) {
   std::vector<std::string> labels;
   while (labels.empty() && io_detail::readLine(in, line)) {
     ++lineNumber;
+    io_detail::requireUtf8(line, source + ":" + std::to_string(lineNumber), "the line");
     const std::string text = trim(line);
     if (text.empty()) continue;
     if (text[0] == '#') {
@@ -59,6 +61,7 @@ TimeSeries parseCsv(std::istream& in, const std::string& source) {
       throw InputError(labelWhere + ": empty label for column " + std::to_string(j + 1));
     }
   }
+  io_detail::requireUniqueLabels(labels, labelWhere);
   const int nc = static_cast<int>(labels.size());
   series.labels.assign(labels.begin() + 1, labels.end());
 
@@ -79,6 +82,7 @@ TimeSeries parseCsv(std::istream& in, const std::string& source) {
         throw InputError(where + ": column '" + labels[j] + "': '" + trim(fields[j]) +
                          "' is not a number");
       }
+      io_detail::checkSampleMagnitude(v, where, "column '" + labels[j] + "'");
       values.push_back(v);
     }
     rowLines.push_back(lineNumber);
@@ -115,9 +119,9 @@ void writeCsv(std::ostream& out, const TimeSeries& series) {
 }
 
 void writeCsv(const std::string& path, const TimeSeries& series) {
-  std::ofstream out = io_detail::openForWriting(path);
-  writeCsv(out, series);
-  if (!out) throw InputError(path + ": write failed");
+  OutputFile out(path);
+  writeCsv(out.stream(), series);
+  out.commit();
 }
 
 }  // namespace sinew

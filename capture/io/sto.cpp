@@ -3,6 +3,7 @@
 // writer).
 #include "capture/io/sto.h"
 
+#include "capture/io/output_file.h"
 #include "capture/io/text_fields.h"
 #include "model/errors.h"
 
@@ -51,6 +52,7 @@ TimeSeries parseSto(std::istream& in, const std::string& source) {
   while (io_detail::readLine(in, line)) {
     ++lineNumber;
     const std::string where = source + ":" + std::to_string(lineNumber);
+    io_detail::requireUtf8(line, where, "the header line");
     const std::string text = trim(line);
     if (text == "endheader") {
       endHeader = true;
@@ -90,6 +92,7 @@ TimeSeries parseSto(std::istream& in, const std::string& source) {
   std::vector<std::string> labels;
   while (labels.empty() && io_detail::readLine(in, line)) {
     ++lineNumber;
+    io_detail::requireUtf8(line, source + ":" + std::to_string(lineNumber), "the label line");
     labels = line.find('\t') != std::string::npos ? io_detail::splitFields(line, '\t')
                                                   : io_detail::splitWhitespace(line);
     for (auto& label : labels) label = trim(label);
@@ -105,6 +108,7 @@ TimeSeries parseSto(std::istream& in, const std::string& source) {
       throw InputError(labelWhere + ": empty label for column " + std::to_string(j + 1));
     }
   }
+  io_detail::requireUniqueLabels(labels, labelWhere);
   const int nc = static_cast<int>(labels.size());
   if (declaredColumns && *declaredColumns != nc) {
     throw InputError(labelWhere + ": header declares " + std::to_string(*declaredColumns) +
@@ -129,6 +133,7 @@ TimeSeries parseSto(std::istream& in, const std::string& source) {
         throw InputError(where + ": column '" + labels[j] + "': '" + fields[j] +
                          "' is not a number");
       }
+      io_detail::checkSampleMagnitude(v, where, "column '" + labels[j] + "'");
       values.push_back(v);
     }
     rowLines.push_back(lineNumber);
@@ -165,9 +170,9 @@ void writeSto(std::ostream& out, const TimeSeries& series) {
 }
 
 void writeSto(const std::string& path, const TimeSeries& series) {
-  std::ofstream out = io_detail::openForWriting(path);
-  writeSto(out, series);
-  if (!out) throw InputError(path + ": write failed");
+  OutputFile out(path);
+  writeSto(out.stream(), series);
+  out.commit();
 }
 
 int convertDegreesToRadians(TimeSeries& series,

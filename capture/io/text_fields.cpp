@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <utility>
 
@@ -59,6 +61,59 @@ bool parseDouble(const std::string& token, double& out) {
   return end == t.c_str() + t.size();
 }
 
+void requireUtf8(const std::string& text, const std::string& where, const std::string& what) {
+  const auto* s = reinterpret_cast<const unsigned char*>(text.data());
+  const size_t n = text.size();
+  for (size_t i = 0; i < n;) {
+    const unsigned c = s[i];
+    size_t len = 0;
+    unsigned cp = 0, min = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      len = 2, cp = c & 0x1F, min = 0x80;
+    } else if ((c & 0xF0) == 0xE0) {
+      len = 3, cp = c & 0x0F, min = 0x800;
+    } else if ((c & 0xF8) == 0xF0) {
+      len = 4, cp = c & 0x07, min = 0x10000;
+    }
+    bool ok = len > 0 && i + len <= n;
+    for (size_t k = 1; ok && k < len; ++k) {
+      ok = (s[i + k] & 0xC0) == 0x80;
+      cp = (cp << 6) | (s[i + k] & 0x3F);
+    }
+    ok = ok && cp >= min && cp <= 0x10FFFF && !(cp >= 0xD800 && cp <= 0xDFFF);
+    if (!ok) {
+      char byte[8];
+      std::snprintf(byte, sizeof byte, "0x%02X", c);
+      throw InputError(where + ": " + what + " is not UTF-8 text (byte " + byte + " at offset " +
+                       std::to_string(i) + ")");
+    }
+    i += len;
+  }
+}
+
+void requireUniqueLabels(const std::vector<std::string>& labels, const std::string& where) {
+  std::vector<std::pair<std::string, size_t>> sorted;
+  for (size_t j = 0; j < labels.size(); ++j) sorted.emplace_back(labels[j], j);
+  std::sort(sorted.begin(), sorted.end());
+  for (size_t k = 1; k < sorted.size(); ++k)
+    if (sorted[k].first == sorted[k - 1].first)
+      throw InputError(where + ": label '" + sorted[k].first + "' appears twice (fields " +
+                       std::to_string(sorted[k - 1].second + 1) + " and " +
+                       std::to_string(sorted[k].second + 1) + ")");
+}
+
+void checkSampleMagnitude(double v, const std::string& where, const std::string& what) {
+  if (std::isfinite(v) && std::abs(v) > kMaxSampleMagnitude) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", v);
+    throw InputError(where + ": " + what + " is implausible: " + text +
+                     " exceeds 1e15 in magnitude (a spike or a corrupt sample)");
+  }
+}
+
 std::string formatDouble(double x) {
   char buffer[32];
   const auto result = std::to_chars(buffer, buffer + sizeof(buffer), x);
@@ -103,12 +158,6 @@ std::ifstream openForReading(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open file for reading");
   return in;
-}
-
-std::ofstream openForWriting(const std::string& path) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path + ": cannot open file for writing");
-  return out;
 }
 
 void setSamples(TimeSeries& series, const std::vector<double>& values, int nc,

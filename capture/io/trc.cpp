@@ -4,6 +4,7 @@
 // tabs because an empty field between two tabs is how a missing marker is written.
 #include "capture/io/trc.h"
 
+#include "capture/io/output_file.h"
 #include "capture/io/text_fields.h"
 #include "model/errors.h"
 
@@ -52,6 +53,7 @@ MarkerSeries parseTrc(std::istream& in, const std::string& source, const TrcRead
       throw InputError(source + ": file ends inside the 5-line header (line " +
                        std::to_string(lineNumber + 1) + ")");
     }
+    io_detail::requireUtf8(line, at(lineNumber + 1), "the header line");
     return ++lineNumber;
   };
 
@@ -102,6 +104,7 @@ MarkerSeries parseTrc(std::istream& in, const std::string& source, const TrcRead
     const std::string name = trim(labelFields[j]);
     if (!name.empty()) markers.names.push_back(name);
   }
+  io_detail::requireUniqueLabels(markers.names, at(4));
   const int nm = markers.numMarkers();
   if (nm != declaredMarkers) {
     throw InputError(at(4) + ": NumMarkers is " + headerValue("NumMarkers") + " but " +
@@ -122,6 +125,7 @@ MarkerSeries parseTrc(std::istream& in, const std::string& source, const TrcRead
     if (fields.size() < 2 || !io_detail::parseDouble(fields[1], t)) {
       throw InputError(where + ": frame '" + frame + "' has no valid time");
     }
+    io_detail::checkSampleMagnitude(t, where, "time of frame " + frame);
     for (size_t j = 2 + 3 * nm; j < fields.size(); ++j) {  // trailing tabs are harmless
       if (!trim(fields[j]).empty()) {
         throw InputError(where + ": frame " + frame + " has more than " +
@@ -140,6 +144,8 @@ MarkerSeries parseTrc(std::istream& in, const std::string& source, const TrcRead
         throw InputError(where + ": marker '" + markers.names[k / 3] + "' at frame " + frame +
                          " is infinite");
       }
+      io_detail::checkSampleMagnitude(v, where,
+                                      "marker '" + markers.names[k / 3] + "' at frame " + frame);
       if (std::isnan(v) && !options.allowMissing) {
         throw InputError(where + ": marker '" + markers.names[k / 3] + "' has no data at frame " +
                          frame + " (time " + trim(fields[1]) +
@@ -227,10 +233,11 @@ void writeTrc(std::ostream& out, const MarkerSeries& markers, const std::string&
 }
 
 void writeTrc(const std::string& path, const MarkerSeries& markers, const std::string& units) {
-  std::ofstream out = io_detail::openForWriting(path);
+  OutputFile out(path);
   const auto slash = path.find_last_of('/');
-  writeTrc(out, markers, units, slash == std::string::npos ? path : path.substr(slash + 1));
-  if (!out) throw InputError(path + ": write failed");
+  writeTrc(out.stream(), markers, units,
+           slash == std::string::npos ? path : path.substr(slash + 1));
+  out.commit();
 }
 
 }  // namespace sinew
