@@ -78,6 +78,7 @@ int runCalibrate(CalibrateCommandOptions o) {
   const auto model = loadModel(so.model);
   warnActuatorsUnused(*model, "sinew calibrate");
   const Trial trial = loadTrial(so.trial, *model);
+  for (const std::string& w : trial.warnings) std::cerr << "warning: " << w << "\n";
   if (trial.emg.numSamples() < 2)
     throw InputError("trial '" + trial.name + "' has no EMG (an 'emg:' entry in its manifest)");
 
@@ -123,7 +124,7 @@ int runCalibrate(CalibrateCommandOptions o) {
                    {"max_evaluations", co.maxEvaluations},
                    {"tolerance", co.tolerance}};
   const std::string file = so.out + "/calibration.json";
-  std::ofstream(file) << j.dump(2) << "\n";
+  writeJson(file, j);
 
   // what changed
   std::cout << "calibrated " << r.parameters.size() << " parameters on trial '" << trial.name

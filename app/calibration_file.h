@@ -21,5 +21,8 @@ nlohmann::json toJson(const CalibrationResult& result);
  * lacks a key, or scales a muscle the model does not have (with the nearest names). Muscles it
  * does not name keep scale 1. */
 EmgCalibration readCalibrationFile(const std::string& path, const Model& model);
+/** Same, from the file's text; `path` names it in messages (tests/fuzz/calibration_fuzzer.cpp). */
+EmgCalibration parseCalibrationFile(const std::string& text, const std::string& path,
+                                    const Model& model);
 
 }  // namespace sinew::app

@@ -14,7 +14,9 @@
 #include "model/model_yaml.h"
 #include "problems/emg_comparison.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -36,6 +38,7 @@ struct EmgCommandOptions {
 int runEmg(const EmgCommandOptions& o) {
   const auto model = loadModel(o.model);
   const Trial trial = loadTrial(o.trial, *model);
+  for (const std::string& w : trial.warnings) std::cerr << "warning: " << w << "\n";
   if (trial.emg.numSamples() < 2)
     throw InputError("trial '" + trial.name + "' has no EMG (an 'emg:' entry in its manifest)");
   const TimeSeries act = readSto(o.solution + "/activations.sto");
@@ -74,9 +77,22 @@ int runEmg(const EmgCommandOptions& o) {
   std::vector<std::string> overlayLabels;
   Eigen::MatrixXd overlay(ng, 2 * static_cast<int>(map.channels.size()));
   nlohmann::json channels = nlohmann::json::object();
-  std::cout << std::left << std::setw(22) << "channel" << std::setw(8) << "r" << std::setw(8)
-            << "rmse" << std::setw(10) << "lag_ms"
-            << "onset_agreement\n";
+  // the table: names padded to the longest, numbers right-aligned in fixed widths with a space
+  // between columns, so no value runs into the next
+  size_t nameWidth = 7;
+  for (const std::string& name : map.channels) nameWidth = std::max(nameWidth, name.size());
+  auto row = [&](const std::string& name, const std::string& r, const std::string& rmse,
+                 const std::string& lag, const std::string& onset) {
+    std::cout << std::left << std::setw(static_cast<int>(nameWidth)) << name << std::right << " "
+              << std::setw(9) << r << " " << std::setw(9) << rmse << " " << std::setw(9) << lag
+              << " " << std::setw(15) << onset << "\n";
+  };
+  auto num = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, std::abs(v) < 1e5 ? "%.3f" : "%.3g", v);
+    return std::string(text);
+  };
+  row("channel", "r", "rmse", "lag_ms", "onset_agreement");
   for (size_t c = 0; c < map.channels.size(); ++c) {
     const std::string& name = map.channels[c];
     std::vector<std::string> muscles;
@@ -101,9 +117,7 @@ int runEmg(const EmgCommandOptions& o) {
                       {"prediction_onsets_s", cmp.predictionTiming.onsets},
                       {"prediction_offsets_s", cmp.predictionTiming.offsets},
                       {"samples", cmp.samples}};
-    std::cout << std::setw(22) << name << std::setw(8) << std::setprecision(3) << cmp.r
-              << std::setw(8) << cmp.rmse << std::setw(10) << 1e3 * cmp.lag << cmp.onsetAgreement
-              << "\n";
+    row(name, num(cmp.r), num(cmp.rmse), num(1e3 * cmp.lag), num(cmp.onsetAgreement));
     // overlay on the common grid
     Eigen::VectorXd pg = Eigen::VectorXd::Zero(ng);
     for (const std::string& m : muscles) pg += actGrid.col(m);
@@ -130,7 +144,7 @@ int runEmg(const EmgCommandOptions& o) {
                      {"threshold", "mean + k SD of the quietest 50 ms"},
                      {"threshold_sd", o.thresholdSd}};
   s["channels"] = channels;
-  std::ofstream(o.out + "/summary.json") << s.dump(2) << "\n";
+  writeJson(o.out + "/summary.json", s);
   drawFigures("emg", o.out);
   std::cout << "results in " << o.out << "\n";
   return 0;
@@ -151,12 +165,18 @@ void registerEmgCommands(CLI::App& app) {
       "--raw", o->raw,
       "the EMG file holds raw volts: band-pass 20-450 Hz, rectify, low-pass, peak-normalise");
   cmd->add_option("--lowpass", o->lowpass, "envelope low-pass with --raw, Hz (default 6)");
-  cmd->add_option("--delay", o->delay, "electromechanical delay applied to the EMG, s (default 0)");
+  // ranges far outside physiology (delays of 10-100 ms, time constants of 10-100 ms) that still
+  // refuse typos such as 1e300, which would shift every sample out of the trial
+  cmd->add_option("--delay", o->delay, "electromechanical delay applied to the EMG, s (default 0)")
+      ->check(numberIn(0.0, 1.0));
   cmd->add_flag("--dynamics", o->dynamics,
                 "pass the EMG through first-order activation dynamics before comparing");
-  cmd->add_option("--tau-act", o->tauAct, "activation time constant, s (default 0.015)");
-  cmd->add_option("--tau-deact", o->tauDeact, "deactivation time constant, s (default 0.060)");
-  cmd->add_option("--max-lag", o->maxLag, "cross-correlation lag search range, s (default 0.2)");
+  cmd->add_option("--tau-act", o->tauAct, "activation time constant, s (default 0.015)")
+      ->check(numberIn(1e-4, 10.0));
+  cmd->add_option("--tau-deact", o->tauDeact, "deactivation time constant, s (default 0.060)")
+      ->check(numberIn(1e-4, 10.0));
+  cmd->add_option("--max-lag", o->maxLag, "cross-correlation lag search range, s (default 0.2)")
+      ->check(numberIn(0.0, 10.0));
   cmd->add_option("--threshold-sd", o->thresholdSd,
                   "on/off threshold k in mean + k SD (default 3)");
   addRunner(cmd, [o] { return runEmg(*o); });

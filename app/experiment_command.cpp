@@ -138,7 +138,7 @@ int runExperiment(const ExperimentOptions& o) {
   summary["coordinates"] = {"shoulder", "elbow"};
   summary["motions"]["fast"] = runMotion(*model, "fast", true, o, o.out + "/fast");
   summary["motions"]["slow"] = runMotion(*model, "slow", false, o, o.out + "/slow");
-  std::ofstream(o.out + "/summary.json") << summary.dump(2) << "\n";
+  writeJson(o.out + "/summary.json", summary);
   drawFigures("experiment", o.out);
   std::cout << "results in " << o.out << "\n";
   return 0;
@@ -157,9 +157,12 @@ void registerExperimentCommands(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "noise seed (reproducible)");
   cmd->add_option("--marker-noise", o->run.capture.markerNoise,
                   "marker noise std, m (default 0.001)");
-  cmd->add_option("--marker-rate", o->run.capture.markerRate, "camera rate, Hz (default 200)");
-  cmd->add_option("--accel-rate", o->run.capture.accelRate,
-                  "accelerometer rate, Hz (default 1000)");
+  // rates of real cameras and accelerometers are 50 Hz to a few kHz; the ranges refuse typos
+  // (1e300 Hz) before any array is sized by them
+  cmd->add_option("--marker-rate", o->run.capture.markerRate, "camera rate, Hz (default 200)")
+      ->check(numberIn(1.0, 1e5));
+  cmd->add_option("--accel-rate", o->run.capture.accelRate, "accelerometer rate, Hz (default 1000)")
+      ->check(numberIn(1.0, 1e6));
   cmd->add_option("--accel-noise-scale", o->run.capture.accelNoiseScale,
                   "multiplies each sensor's noise from the model file (default 1)");
   cmd->add_option("--accel-bias", o->run.capture.accelBiasStd,

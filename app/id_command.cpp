@@ -68,7 +68,9 @@ int runId(IdCommandOptions o) {
       throw InputError(
           "--external-loads goes with a bare .mot/.sto/.trc; a trial manifest names "
           "its own loads");
-    kin = calcTrialKinematics(*model, loadTrial(o.kinematics, *model), ko);
+    const Trial trial = loadTrial(o.kinematics, *model);
+    warnings = trial.warnings;
+    kin = calcTrialKinematics(*model, trial, ko);
     filter = "sinew";
   }
   warnings.insert(warnings.end(), kin.warnings.begin(), kin.warnings.end());
@@ -100,7 +102,7 @@ int runId(IdCommandOptions o) {
   s["lowpass_hz"] = ko.lowpassHz;
   s["filter"] = filter;
   s["warnings"] = warnings;
-  std::ofstream(o.out + "/summary.json") << s.dump(2) << "\n";
+  writeJson(o.out + "/summary.json", s);
   std::cout << "inverse dynamics of " << nf << " frames on model '" << model->name() << "' ("
             << filter << " coordinate filter, " << ko.lowpassHz << " Hz): " << o.out
             << "/torques.sto\n";

@@ -301,6 +301,7 @@ int runImpedance(const ImpedanceCommandOptions& o) {
   run.problem.validate(*model);
   run.stiffness.validate();
   const Trial trial = loadTrial(o.trial, *model);
+  for (const std::string& w : trial.warnings) std::cerr << "warning: " << w << "\n";
   makeDirectory(o.out);
   const TrialKinematics kin = calcTrialKinematics(*model, trial, ko);
   for (const std::string& w : kin.warnings) std::cerr << "warning: " << w << "\n";
@@ -399,7 +400,7 @@ int runImpedance(const ImpedanceCommandOptions& o) {
   s["time_per_frame_ms_median"] = median(frameMs);
   s["status_counts"] = statusCounts;
   s["failed_frames"] = failed;
-  std::ofstream(o.out + "/summary.json") << s.dump(2) << "\n";
+  writeJson(o.out + "/summary.json", s);
 
   std::cout << "impedance on " << nf << " frames of trial '" << trial.name << "', model '"
             << model->name() << "': " << std::setprecision(3) << median(frameMs)
@@ -487,7 +488,7 @@ int runEllipses(const std::string& modelName, const std::string& out, double act
   s["segment"] = segmentName;
   s["hand_point_m"] = {hand.x(), hand.y(), hand.z()};
   s["poses"] = poses;
-  std::ofstream(out + "/ellipses.json") << s.dump(2) << "\n";
+  writeJson(out + "/ellipses.json", s);
   drawFigures("ellipses", out);
   std::cout << "stiffness ellipses at " << poses.size() << " hand positions in " << out << "\n";
   return 0;

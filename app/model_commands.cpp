@@ -11,12 +11,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 
 namespace sinew::app {
 namespace {
@@ -31,20 +34,31 @@ struct ModelOptions {
   std::string colorBy = "group";  // render: muscle colours by "group" or "side"
 };
 
-/** Applies NAME=VALUE settings (degrees or metres) to the default pose. */
+/** Applies NAME=VALUE settings to the default pose. VALUE is a finite number in degrees (rotational
+ * coordinates) or metres, or carries its unit: deg or rad for a rotation, m, cm or mm for a
+ * translation; any other suffix ("90dg", "1 m" for a rotation) is refused, not dropped. */
 Eigen::VectorXd poseFromSettings(const Model& model, const std::vector<std::string>& sets) {
   Eigen::VectorXd q = model.defaultQ();
   for (const std::string& s : sets) {
     const auto eq = s.find('=');
     if (eq == std::string::npos) throw InputError("--set expects NAME=VALUE, got '" + s + "'");
     const int c = model.coordinateIndex(s.substr(0, eq));
-    double v = 0.0;
-    try {
-      v = std::stod(s.substr(eq + 1));
-    } catch (const std::exception&) {
-      throw InputError("--set " + s + ": the value is not a number");
-    }
-    q[c] = model.coordinates()[c].rotational ? v * kDeg : v;
+    const bool rotational = model.coordinates()[c].rotational;
+    const std::string text = s.substr(eq + 1);
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    const std::string unit = end == text.c_str() ? text : std::string(end);
+    const std::map<std::string, double> units =
+        rotational
+            ? std::map<std::string, double>{{"", kDeg}, {"deg", kDeg}, {"rad", 1.0}}
+            : std::map<std::string, double>{{"", 1.0}, {"m", 1.0}, {"cm", 0.01}, {"mm", 0.001}};
+    const auto it = units.find(unit);
+    if (end == text.c_str() || it == units.end() || !std::isfinite(v))
+      throw InputError("--set " + s + ": expected a finite number" +
+                       (rotational ? " of degrees, optionally with deg or rad after it"
+                                   : " of metres, optionally with m, cm or mm after it") +
+                       " (coordinate '" + model.coordinates()[c].name + "')");
+    q[c] = v * it->second;
   }
   return q;
 }
@@ -202,16 +216,24 @@ int runRender(const ModelOptions& o) {
   // draw from a private temporary directory
   if (!o.out.empty() && fs::path(o.out).has_parent_path())
     makeDirectory(fs::path(o.out).parent_path().string());
-  std::string tmpl = (fs::temp_directory_path() / "sinew-render-XXXXXX").string();
-  if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("cannot create " + tmpl);
-  std::ofstream(fs::path(tmpl) / "render.json") << j.dump() << "\n";
-  const bool drawn = drawFigures("render", tmpl);
-  fs::remove_all(tmpl);
-  if (!drawn || !fs::exists(o.out)) {
-    std::cerr << "sinew: error: " << o.out
-              << " was not drawn (scripts/plot.py needs /usr/bin/python3 with matplotlib)\n";
-    return 2;
+  // ($TMPDIR, or the PNG's own folder when $TMPDIR is unset or not a directory)
+  std::error_code ec;
+  fs::path base = fs::temp_directory_path(ec);
+  if (ec) base = fs::absolute(o.out).parent_path();
+  std::string tmpl = (base / "sinew-render-XXXXXX").string();
+  if (::mkdtemp(tmpl.data()) == nullptr)
+    throw InputError(tmpl + ": cannot create a temporary directory: " + std::strerror(errno));
+  std::string why;
+  try {
+    writeJson((fs::path(tmpl) / "render.json").string(), j);
+    why = drawFiguresOrWhyNot("render", tmpl);
+  } catch (...) {
+    fs::remove_all(tmpl, ec);
+    throw;
   }
+  fs::remove_all(tmpl, ec);
+  if (why.empty() && !fs::exists(o.out, ec)) why = "scripts/plot.py wrote nothing";
+  if (!why.empty()) throw InputError(o.out + " was not drawn: " + why);
   std::cout << "wrote " << o.out << " (" << model->segments().size() << " segments, " << m.size()
             << " muscles)\n";
   return 0;

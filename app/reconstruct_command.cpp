@@ -66,6 +66,7 @@ int runReconstruct(const ReconstructOptions& o) {
 
   const auto model = loadModel(o.model);
   const Trial trial = loadTrial(o.trial, *model);
+  for (const std::string& w : trial.warnings) std::cerr << "warning: " << w << "\n";
   const std::string forcesFile = o.solution + "/forces.sto";
   const std::string activationsFile = o.solution + "/activations.sto";
   const std::string reservesFile = o.solution + "/reserves.sto";
@@ -187,7 +188,7 @@ int runReconstruct(const ReconstructOptions& o) {
   });
   for (int k = 0; k < std::min(6, model->nq()); ++k)
     s["largest_errors"].push_back(coords[order[k]]);
-  std::ofstream(o.out + "/summary.json") << s.dump(2) << "\n";
+  writeJson(o.out + "/summary.json", s);
   drawFigures("reconstruct", o.out);
 
   std::cout << "reconstructed " << reached << " of " << kin.time.size()
@@ -222,8 +223,11 @@ void registerReconstructCommands(CLI::App& app) {
       "--feedback", o->feedback,
       "KP,KD: computed-torque tracking through the reserves, 1/s^2 and 1/s (e.g. 400,40)");
   cmd->add_option("--method", o->method, "bdf (stiff, default) or adams");
-  cmd->add_option("--rtol", o->rtol, "relative tolerance (default 1e-6)");
-  cmd->add_option("--atol", o->atol, "absolute tolerance (default 1e-8)");
+  // CVODES needs tolerances > 0; below 1e-14 (relative) it works at round-off and never finishes
+  cmd->add_option("--rtol", o->rtol, "relative tolerance (default 1e-6)")
+      ->check(numberIn(1e-14, 1.0));
+  cmd->add_option("--atol", o->atol, "absolute tolerance (default 1e-8)")
+      ->check(numberIn(1e-20, 1.0));
   cmd->add_option("--exceed", o->exceedDeg, "error threshold for time_to_exceed_deg (default 5)");
   cmd->add_option("--lowpass", o->lowpass,
                   "low-pass of the captured coordinates, Hz (as for solve)");

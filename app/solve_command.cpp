@@ -7,6 +7,7 @@
 #include "app/solve_command.h"
 #include "app/calibration_file.h"
 #include "app/commands.h"
+#include "app/interrupt.h"
 #include "app/opensim_setup.h"
 #include "app/output.h"
 #include "app/progress.h"
@@ -189,6 +190,7 @@ int runSolve(SolveCommandOptions o) {
         "its own loads");
   const Trial trial = bare ? loadOpenSimTrial(o.trial, o.externalLoads, *model, &dataWarnings)
                            : loadTrial(o.trial, *model);
+  dataWarnings.insert(dataWarnings.end(), trial.warnings.begin(), trial.warnings.end());
   for (const std::string& w : dataWarnings) std::cerr << "warning: " << w << "\n";
   makeDirectory(o.out);
   if (!o.exportTrial.empty())
@@ -245,6 +247,8 @@ int runSolve(SolveCommandOptions o) {
     progress.update(index + 1);
   };
   const auto solveStart = std::chrono::steady_clock::now();
+  InterruptScope interrupt;
+  run.stop = &interrupt.stopFlag();
   const StaticOptimizationTrialResult result = solveStaticOptimization(*model, frames, run);
   const double solveSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - solveStart).count();
@@ -291,7 +295,9 @@ int runSolve(SolveCommandOptions o) {
   s["model"] = model->name();
   s["trial"] = trial.name;
   s["trial_source"] = trial.source;
-  s["frames"] = nf;
+  s["frames"] = result.frames.size();
+  s["interrupted"] = result.interrupted;
+  if (result.interrupted) s["frames_requested"] = nf;
   s["time_range_s"] = {kin.time[0], kin.time[nf - 1]};
   s["solver"] = result.solver;
   s["cost_exponent"] = o.cost;
@@ -314,7 +320,7 @@ int runSolve(SolveCommandOptions o) {
   s["iterations_median"] = median(iterations);
   s["time_per_frame_ms_median"] = median(frameMs);
   s["solve_seconds"] = solveSeconds;
-  s["frames_per_second"] = solveSeconds > 0 ? nf / solveSeconds : 0.0;
+  s["frames_per_second"] = solveSeconds > 0 ? result.frames.size() / solveSeconds : 0.0;
   s["max_torque_residual_Nm"] = maxResidual;
   s["max_unactuated_torque_Nm"] = maxUnactuated;
   s["unactuated_coordinates"] = unactuated;
@@ -351,7 +357,13 @@ int runSolve(SolveCommandOptions o) {
   s["feasibility_undetermined"] = result.feasibilityUndetermined;
   s["status_counts"] = statusCounts;
   s["failed_frames"] = failed;
-  std::ofstream(o.out + "/summary.json") << s.dump(2) << "\n";
+  writeJson(o.out + "/summary.json", s);
+  if (result.interrupted) {
+    std::cerr << "sinew: interrupted by signal " << interrupt.signal() << " after "
+              << result.frames.size() << " of " << nf << " frames; their results are in " << o.out
+              << " (summary.json says \"interrupted\": true)\n";
+    return interrupt.exitCode();
+  }
 
   std::cout << "solved " << nf << " frames of trial '" << trial.name << "' on model '"
             << model->name() << "' with " << result.solver << " (" << o.threads << " thread"

@@ -44,20 +44,6 @@ const tinyxml2::XMLElement* findDeep(const tinyxml2::XMLElement* e, const char* 
   return nullptr;
 }
 
-/** Model-ordered coordinates from a bare .mot/.sto, in rad or m. */
-TimeSeries loadBareCoordinates(const std::string& file, const Model& model,
-                               std::vector<std::string>* warnings) {
-  TimeSeries raw = readSto(file);
-  if (!raw.findHeader("inDegrees")) {
-    // OpenSim's IK writes old SIMM headers without the key; its tools read those as degrees
-    raw.inDegrees = true;
-    if (warnings)
-      warnings->push_back(file +
-                          ": no inDegrees in the header: rotational columns read as degrees");
-  }
-  return modelCoordinates(std::move(raw), model, file);
-}
-
 }  // namespace
 
 ExternalLoadsFile parseExternalLoads(const std::string& xml, const std::string& file) {
@@ -161,7 +147,7 @@ Trial loadOpenSimTrial(const std::string& dataPath, const std::string& externalL
   Trial t = loadTrial(m, model);
   t.description = "OpenSim data " + dataPath +
                   (externalLoadsPath.empty() ? "" : " with external loads " + externalLoadsPath);
-  if (!markers) t.coordinates = loadBareCoordinates(dataPath, model, warnings);
+  if (!markers) t.coordinates = modelCoordinates(readSto(dataPath), model, dataPath, warnings);
   validateTrial(t, model);
   return t;
 }

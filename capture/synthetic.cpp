@@ -6,8 +6,10 @@
 #include "model/errors.h"
 #include "model/kinematics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <sstream>
 
 namespace sinew {
 
@@ -55,9 +57,20 @@ void MinimumJerkMotion::evaluate(double t, Eigen::VectorXd& q, Eigen::VectorXd& 
 }
 
 void CaptureOptions::validate() const {
-  if (!(endTime > startTime)) throw InputError("capture: endTime must exceed startTime");
+  if (!(endTime > startTime) || !std::isfinite(endTime - startTime))
+    throw InputError("capture: endTime must exceed startTime");
   if (!(markerRate > 0.0) || !(accelRate > 0.0))
     throw InputError("capture: rates must be positive");
+  // the signals are held in memory, one row per sample: 1e7 samples (2.8 h at 1 kHz) is far
+  // beyond any experiment and still a few hundred MB; more is a typo, not a capture
+  const double kMaxSamples = 1e7;
+  const double samples = (endTime - startTime) * std::max(accelRate, markerRate);
+  if (!(samples <= kMaxSamples)) {
+    std::ostringstream os;
+    os << "capture: " << std::max(accelRate, markerRate) << " Hz over " << endTime - startTime
+       << " s is " << samples << " samples, more than the " << kMaxSamples << " sinew holds";
+    throw InputError(os.str());
+  }
   const double ratio = accelRate / markerRate;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0) {
     throw InputError("capture: accelRate must be a whole multiple of markerRate");

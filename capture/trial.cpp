@@ -4,11 +4,13 @@
 
 #include "capture/accelerometers.h"
 #include "capture/demo_trial.h"
+#include "capture/io/output_file.h"
 #include "capture/io/sto.h"
 #include "capture/io/text_fields.h"
 #include "model/errors.h"
 #include "model/functions.h"
 #include "model/model_yaml.h"
+#include "model/yaml_checks.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -49,8 +51,10 @@ class ManifestReader {
   std::string path(const YAML::Node& n, const std::string& what) const {
     const std::string p = string(n, what);
     const fs::path resolved = fs::path(p).is_absolute() ? fs::path(p) : m_dir / p;
-    if (!fs::is_regular_file(resolved))
-      fail(n, what + " file '" + p + "' not found (looked for " + resolved.string() + ")");
+    std::error_code ec;  // a symlink loop or an over-long name is a named error, not an exception
+    if (!fs::is_regular_file(resolved, ec))
+      fail(n, what + " file '" + p + "' not found (looked for " + resolved.string() +
+                  (ec ? ": " + ec.message() : std::string()) + ")");
     return resolved.string();
   }
   void checkKeys(const YAML::Node& map, const std::set<std::string>& allowed,
@@ -116,8 +120,9 @@ void requireSamples(int ns, int needed, const std::string& file) {
                      std::to_string(needed) + " needed");
 }
 
-TimeSeries loadCoordinates(const std::string& file, const Model& model) {
-  return modelCoordinates(readSto(file), model, file);
+TimeSeries loadCoordinates(const std::string& file, const Model& model,
+                           std::vector<std::string>* warnings) {
+  return modelCoordinates(readSto(file), model, file, warnings);
 }
 
 MarkerSeries loadMarkers(const std::string& file, const Model& model) {
@@ -235,7 +240,15 @@ void checkTimeRange(const Trial& trial, const std::string& where) {
 
 }  // namespace
 
-TimeSeries modelCoordinates(TimeSeries raw, const Model& model, const std::string& file) {
+TimeSeries modelCoordinates(TimeSeries raw, const Model& model, const std::string& file,
+                            std::vector<std::string>* warnings) {
+  if (!raw.findHeader("inDegrees")) {
+    raw.inDegrees = true;
+    if (warnings)
+      warnings->push_back(file +
+                          ": no inDegrees in the header: rotational columns read as degrees "
+                          "(write inDegrees=no for radians)");
+  }
   convertDegreesToRadians(raw, [&](const std::string& label) {
     const int c = model.findCoordinate(label);
     return c >= 0 && model.coordinates()[c].rotational;
@@ -281,6 +294,7 @@ TrialManifest parseTrialManifest(const std::string& text, const std::string& fil
   }
   const ManifestReader r(file);
   if (!root.IsMap()) throw InputError(file + ": a trial manifest must be a YAML mapping");
+  validateYamlDocument(root, file);
   r.checkKeys(root,
               {"format", "name", "description", "model", "coordinates", "markers", "accelerometers",
                "external_loads", "emg", "time_range", "truth"},
@@ -346,6 +360,8 @@ TrialManifest parseTrialManifest(const std::string& text, const std::string& fil
       } else {
         r.fail(kv.second, "emg channel '" + channel + "' must name a muscle or a list");
       }
+      if (muscles.empty())
+        r.fail(kv.second, "emg channel '" + channel + "' maps to no muscle (an empty list)");
       m.emg.channels.emplace_back(channel, muscles);
     }
   }
@@ -370,7 +386,8 @@ Trial loadTrial(const TrialManifest& manifest, const Model& model) {
   t.name = manifest.name;
   t.description = manifest.description;
   t.source = manifest.file;
-  if (!manifest.coordinates.empty()) t.coordinates = loadCoordinates(manifest.coordinates, model);
+  if (!manifest.coordinates.empty())
+    t.coordinates = loadCoordinates(manifest.coordinates, model, &t.warnings);
   if (!manifest.markers.empty()) t.markers = loadMarkers(manifest.markers, model);
   if (!manifest.accelerometers.empty())
     t.accelerometers = loadAccelerometers(manifest.accelerometers, model);
@@ -390,10 +407,12 @@ std::string builtinTrialDir() { return builtinModelDir() + "/trials"; }
 
 Trial loadTrial(const std::string& nameOrPath, const Model& model) {
   fs::path p(nameOrPath);
-  if (fs::is_directory(p)) p /= "trial.yaml";
-  if (fs::is_regular_file(p)) return loadTrial(readTrialManifest(p.string()), model);
+  std::error_code ec;  // (a symlink loop or an over-long name: no such trial, not an exception)
+  if (fs::is_directory(p, ec)) p /= "trial.yaml";
+  if (fs::is_regular_file(p, ec)) return loadTrial(readTrialManifest(p.string()), model);
   const fs::path builtin = fs::path(builtinTrialDir()) / nameOrPath / "trial.yaml";
-  if (fs::is_regular_file(builtin)) return loadTrial(readTrialManifest(builtin.string()), model);
+  if (fs::is_regular_file(builtin, ec))
+    return loadTrial(readTrialManifest(builtin.string()), model);
   if (nameOrPath == kDemoTrialName) return makeDemoTrial(model);
   throw InputError("no trial manifest '" + nameOrPath +
                    "' and no built-in trial of that name; built-in: " + kDemoTrialName);
@@ -432,6 +451,12 @@ std::string writeTrial(const std::string& dir, const Trial& trial, const Model& 
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create trial folder: " + ec.message());
+  // the files written would replace the ones the trial was read from, mid-run
+  const fs::path sourceDir = fs::path(trial.source).parent_path();
+  if (fs::is_regular_file(trial.source, ec) &&
+      fs::equivalent(sourceDir.empty() ? "." : sourceDir, dir, ec))
+    throw InputError(dir + ": is the folder trial '" + trial.name + "' was read from (" +
+                     trial.source + "); write it to another folder");
   const fs::path d(dir);
   YAML::Emitter y;
   y << YAML::BeginMap << YAML::Key << "format" << YAML::Value << kFormat;
@@ -527,9 +552,8 @@ std::string writeTrial(const std::string& dir, const Trial& trial, const Model& 
   }
   y << YAML::EndMap;
   const std::string path = (d / "trial.yaml").string();
-  std::ofstream out = io_detail::openForWriting(path);
-  out << "# sinew trial manifest (capture/TRIAL_FORMAT.md)\n" << y.c_str() << "\n";
-  if (!out) throw InputError(path + ": write failed");
+  writeTextFile(
+      path, std::string("# sinew trial manifest (capture/TRIAL_FORMAT.md)\n") + y.c_str() + "\n");
   return path;
 }
 

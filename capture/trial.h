@@ -83,6 +83,9 @@ struct Trial {
   TimeSeries truth;  ///< as written (e.g. synthesizeCapture's truth); empty when none
   double startTime = -std::numeric_limits<double>::infinity();  ///< s, time_range
   double endTime = std::numeric_limits<double>::infinity();
+  /** What loading assumed and the user should know (e.g. a coordinates file without inDegrees
+   * read as degrees), one line each, for the command to print. */
+  std::vector<std::string> warnings;
 
   bool hasCoordinates() const { return coordinates.numSamples() > 0; }
   bool hasMarkers() const { return markers.numFrames() > 0; }
@@ -99,13 +102,18 @@ std::string builtinTrialDir();
 
 /** Writes the trial to dir (created if needed): trial.yaml plus coordinates.mot (degrees),
  * markers.trc (mm), accelerometers.sto, external_loads.sto, emg.sto and truth.sto, as present.
- * Returns the manifest path. Reading it back gives the same trial up to the decimal round trip. */
+ * Returns the manifest path. Reading it back gives the same trial up to the decimal round trip.
+ * InputError when dir is the folder the trial was read from (its files would be replaced). */
 std::string writeTrial(const std::string& dir, const Trial& trial, const Model& model);
 
-/** The model's coordinates from a read .mot/.sto, in model order and SI units (degrees converted
- * when raw.inDegrees); locked coordinates the file lacks are held at their defaults. InputError
- * naming `file`, every missing coordinate and the nearest columns; at least 4 samples. */
-TimeSeries modelCoordinates(TimeSeries raw, const Model& model, const std::string& file);
+/** The model's coordinates from a read .mot/.sto, in model order and SI units; locked
+ * coordinates the file lacks are held at their defaults. InputError naming `file`, every missing
+ * coordinate and the nearest columns; at least 4 samples. The one units rule of every path that
+ * reads coordinates (manifest or bare file): rotational columns are in degrees when the header
+ * says inDegrees=yes, in radians when it says no, and in degrees when it says nothing (OpenSim's
+ * IK writes such SIMM headers and its tools read them as degrees), which is added to warnings. */
+TimeSeries modelCoordinates(TimeSeries raw, const Model& model, const std::string& file,
+                            std::vector<std::string>* warnings = nullptr);
 
 /** Checks a trial built in memory as loadTrial would (sizes, labels, finite values, time). */
 void validateTrial(const Trial& trial, const Model& model);

@@ -1,6 +1,7 @@
 // trial_kinematics.cpp: source angles, filter, spline derivatives, frame selection, fusion, loads.
 #include "capture/trial_kinematics.h"
 
+#include "capture/io/text_fields.h"
 #include "capture/signal/butterworth.h"
 #include "capture/signal/differentiate.h"
 #include "model/coupling.h"
@@ -60,6 +61,10 @@ Eigen::MatrixXd calcAnglesFromMarkers(const Model& model, const MarkerSeries& ma
     for (int k = 0; k < nk; ++k)
       if (column[k] >= 0)
         targets.col(k) = markers.positions.block<1, 3>(i, 3 * column[k]).transpose();
+    if (!(targets.array() == targets.array()).colwise().all().any())
+      throw InputError(source + ": frame " + std::to_string(i + 1) +
+                       " (t = " + seconds(markers.time[i]) +
+                       "): none of the model's markers has a sample, so the pose is unknown");
     const IkResult r = solveInverseKinematics(model, ws, targets, q, ik);
     const std::string where = "inverse kinematics, frame t = " + seconds(markers.time[i]) +
                               ": marker '" + model.markers()[r.worstMarker].name + "' is " +
@@ -110,7 +115,7 @@ void forChunks(const Model& model, int n, int threads, const Body& body) {
 void TrialKinematicsOptions::validate() const {
   if (!(lowpassHz >= 0.0) || !std::isfinite(lowpassHz))
     throw InputError("trial kinematics: --lowpass must be >= 0 Hz, got " +
-                     std::to_string(lowpassHz));
+                     io_detail::formatDouble(lowpassHz));
   if (filterOrder < 1) throw InputError("trial kinematics: filter order must be >= 1");
   if (threads < 1) throw InputError("trial kinematics: threads must be >= 1");
   if (startTime > endTime)
@@ -160,8 +165,9 @@ TrialKinematics calcTrialKinematics(const Model& model, const Trial& trial,
                        "), so they cannot be low-pass filtered; " + "use --lowpass 0 or resample");
     const double fs = 1.0 / mean;
     if (!(options.lowpassHz < 0.5 * fs))
-      throw InputError(what + ": --lowpass " + std::to_string(options.lowpassHz) +
-                       " Hz is not below half the sampling rate (" + std::to_string(fs) + " Hz)");
+      throw InputError(what + ": --lowpass " + io_detail::formatDouble(options.lowpassHz) +
+                       " Hz is not below half the sampling rate (" + io_detail::formatDouble(fs) +
+                       " Hz)");
     const int pad = static_cast<int>(std::min<Eigen::Index>(
         ns - 1,
         std::max<Eigen::Index>(3 * (options.filterOrder + 1),

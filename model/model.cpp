@@ -67,6 +67,33 @@ std::string at(const SourceLocation& where) {
   return s.empty() ? std::string() : s + ": ";
 }
 
+// Plausibility bounds on a model's numbers. Finite is not enough: a mass of 1e16 kg or a COM 1e8 m
+// away passes every algebraic check and then trips Simbody's and BoxQp's internal assertions, and a
+// stiffness of 1e300 makes outputs near 1e299. The bounds are far outside any human or animal
+// model (the heaviest segment of a human is ~50 kg, the strongest muscle ~10 kN, fibres 1 cm to
+// 0.5 m) yet well inside the range where double arithmetic on them stays meaningful. A value
+// outside is refused naming the item, the value and the bound, as a unit mistake usually is.
+constexpr double kMaxMass = 1e5;              // kg
+constexpr double kMinMass = 1e-9;             // kg
+constexpr double kMaxInertia = 1e5;           // kg·m²
+constexpr double kMaxDistance = 1e3;          // m, any position in a segment or joint frame
+constexpr double kMaxGravity = 1e3;           // m/s²
+constexpr double kMaxForce = 1e7;             // N, muscle max isometric force
+constexpr double kMinFiberLength = 1e-5;      // m
+constexpr double kMaxLength = 1e2;            // m, fibre and tendon lengths
+constexpr double kMaxStiffness = 1e9;         // N·m/rad or N/m (coordinate and passive springs)
+constexpr double kMaxDamping = 1e7;           // N·m·s/rad or N·s/m
+constexpr double kMaxContractionSpeed = 1e3;  // optimal fibre lengths per second
+
+void requireAtMost(double magnitude, double bound, const std::string& what, const char* unit) {
+  if (!(magnitude <= bound)) {
+    std::ostringstream os;
+    os << what << " is implausible: " << magnitude << " " << unit << " exceeds " << bound << " "
+       << unit << " (check the units)";
+    throw InputError(os.str());
+  }
+}
+
 void validateInertia(const Segment& s) {
   const Eigen::Matrix3d& I = s.inertia;
   if (!I.allFinite() || (I - I.transpose()).norm() > 1e-12 * (1.0 + I.norm())) {
@@ -140,6 +167,7 @@ void validateCustomJoint(const Joint& joint) {
         (X->rotation * X->rotation.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-9) {
       throw InputError(what + "bad frame");
     }
+    requireAtMost(X->position.norm(), kMaxDistance, what + "frame position", "m");
   }
 }
 
@@ -148,6 +176,7 @@ void validateDescription(const ModelDescription& d) {
   requireUnique(d.segments, "segment");
   requireUnique(d.joints, "joint");
   if (!d.gravity.allFinite()) throw InputError(d.file + ": gravity is not finite");
+  requireAtMost(d.gravity.norm(), kMaxGravity, d.file + ": gravity", "m/s^2");
   for (const Segment& s : d.segments) {
     if (s.name == "ground")
       throw InputError(at(s.where) + "'ground' is reserved, not a segment name");
@@ -157,7 +186,17 @@ void validateDescription(const ModelDescription& d) {
     }
     if (!s.com.allFinite())
       throw InputError(at(s.where) + "segment '" + s.name + "': com is not finite");
+    const std::string what = at(s.where) + "segment '" + s.name + "': ";
+    requireAtMost(s.mass, kMaxMass, what + "mass", "kg");
+    if (s.mass < kMinMass) {
+      std::ostringstream os;
+      os << what << "mass is implausible: " << s.mass << " kg is below " << kMinMass
+         << " kg (check the units)";
+      throw InputError(os.str());
+    }
+    requireAtMost(s.com.norm(), kMaxDistance, what + "com", "m");
     validateInertia(s);
+    requireAtMost(s.inertia.cwiseAbs().maxCoeff(), kMaxInertia, what + "inertia", "kg*m^2");
   }
   std::vector<int> parentJoint(d.segments.size(), -1);
   for (size_t j = 0; j < d.joints.size(); ++j) {
@@ -210,6 +249,8 @@ void validateDescription(const ModelDescription& d) {
           (X->rotation * X->rotation.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-9) {
         throw InputError(at(joint.where) + "joint '" + joint.name + "': bad frame");
       }
+      requireAtMost(X->position.norm(), kMaxDistance,
+                    at(joint.where) + "joint '" + joint.name + "': frame position", "m");
     }
   }
   for (size_t s = 0; s < d.segments.size(); ++s) {
@@ -245,6 +286,10 @@ void validateDescription(const ModelDescription& d) {
       throw InputError(at(where) + "coordinate '" + c.name +
                        "': damping and stiffness must be >= 0");
     }
+    requireAtMost(c.stiffness, kMaxStiffness, at(where) + "coordinate '" + c.name + "': stiffness",
+                  "N*m/rad or N/m");
+    requireAtMost(c.damping, kMaxDamping, at(where) + "coordinate '" + c.name + "': damping",
+                  "N*m*s/rad or N*s/m");
   }
   const int nq = static_cast<int>(d.coordinates.size());
   for (const CoordinateForce& f : d.coordinateForces) {
@@ -332,6 +377,22 @@ void validateDescription(const ModelDescription& d) {
     nonNegative(m.passiveStiffness[i], "passive_stiffness");
     nonNegative(m.passiveRestLength[i], "passive_rest_length");
     nonNegative(m.passiveDamping[i], "passive_damping");
+    requireAtMost(m.maxIsometricForce[i], kMaxForce, where + "max_isometric_force", "N");
+    requireAtMost(m.optimalFiberLength[i], kMaxLength, where + "optimal_fiber_length", "m");
+    if (m.optimalFiberLength[i] < kMinFiberLength) {
+      std::ostringstream os;
+      os << where << "optimal_fiber_length is implausible: " << m.optimalFiberLength[i]
+         << " m is below " << kMinFiberLength << " m (check the units)";
+      throw InputError(os.str());
+    }
+    requireAtMost(m.tendonSlackLength[i], kMaxLength, where + "tendon_slack_length", "m");
+    requireAtMost(m.passiveRestLength[i], kMaxLength, where + "passive_rest_length", "m");
+    requireAtMost(m.maxContractionVelocity[i], kMaxContractionSpeed,
+                  where + "max_contraction_velocity", "optimal fibre lengths/s");
+    requireAtMost(m.passiveStiffness[i], kMaxStiffness, where + "passive_stiffness", "N/m");
+    requireAtMost(m.passiveDamping[i], kMaxDamping, where + "passive_damping", "N*s/m");
+    for (int p = m.pathStart[i]; p < m.pathStart[i + 1]; ++p)
+      requireAtMost(m.points[p].position.norm(), kMaxDistance, where + "path point", "m");
     const double lo = m.minActivation.size() ? m.minActivation[i] : 0.0;
     const double hi = m.maxActivation.size() ? m.maxActivation[i] : 1.0;
     if (!(0.0 <= lo && lo <= hi && hi <= 1.0))

@@ -7,11 +7,13 @@
 #include "model/functions.h"
 #include "model/muscle_mechanics.h"
 #include "model/osim_reader.h"
+#include "model/yaml_checks.h"
 
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -32,6 +34,11 @@ class Reader {
   [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const {
     const int line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
     throw InputError(m_file + (line > 0 ? ":" + std::to_string(line) : "") + ": " + message);
+  }
+  /** A misspelt key ("dampng") is refused, not silently left at its default. */
+  void keys(const YAML::Node& map, std::initializer_list<const char*> known,
+            const std::string& what) const {
+    requireKnownKeys(map, known, m_file, what);
   }
   SourceLocation where(const YAML::Node& node) const {
     return {m_file, node.Mark().line >= 0 ? node.Mark().line + 1 : 0};
@@ -102,6 +109,7 @@ class Reader {
     const YAML::Node n = map[key];
     if (!n) return X;
     if (!n.IsMap()) fail(n, what + "." + key + " must be a mapping with position and orientation");
+    keys(n, {"position", "orientation"}, what + "." + key);
     if (n["position"]) X.position = vec3(n["position"], what + "." + key + ".position");
     if (n["orientation"])
       X.rotation = orientation(n["orientation"], what + "." + key + ".orientation");
@@ -161,6 +169,7 @@ void readSegments(const Reader& r, const YAML::Node& root, ModelDescription& d,
     Segment s;
     s.name = r.string(n, "name", "segment");
     const std::string what = "segment '" + s.name + "'";
+    r.keys(n, {"name", "mass", "com", "inertia", "geometry", "source"}, what);
     s.where = r.where(n);
     s.mass = r.number(n, "mass", what);
     if (!(s.mass > 0.0)) r.fail(n["mass"], what + ": mass must be positive");
@@ -183,6 +192,10 @@ void readJoints(const Reader& r, const YAML::Node& root, ModelDescription& d,
     Joint j;
     j.name = r.string(n, "name", "joint");
     const std::string what = "joint '" + j.name + "'";
+    r.keys(n,
+           {"name", "type", "parent", "child", "parent_frame", "child_frame", "axes", "coordinates",
+            "source"},
+           what);
     if (!names.insert(j.name).second) r.fail(n, "duplicate joint name '" + j.name + "'");
     j.where = r.where(n);
     j.type = jointType(r, r.require(n, "type", what), what);
@@ -216,6 +229,7 @@ void readJoints(const Reader& r, const YAML::Node& root, ModelDescription& d,
       Coordinate coord;
       coord.name = r.string(c, "name", what + " coordinate");
       const std::string cwhat = "coordinate '" + coord.name + "'";
+      r.keys(c, {"name", "range", "default", "damping", "stiffness", "locked", "source"}, cwhat);
       coord.joint = static_cast<int>(d.joints.size());
       coord.rotational = !(j.type == JointType::Slider || (j.type == JointType::Free && k >= 3));
       const double scale = coord.rotational ? kDeg : 1.0;
@@ -256,6 +270,11 @@ void readMuscles(const Reader& r, const YAML::Node& root, ModelDescription& d,
     const YAML::Node n = list[i];
     const std::string name = r.string(n, "name", "muscle");
     const std::string what = "muscle '" + name + "'";
+    r.keys(n,
+           {"name", "group", "path", "max_isometric_force", "optimal_fiber_length",
+            "tendon_slack_length", "pennation_angle", "max_contraction_velocity",
+            "passive_stiffness", "passive_rest_length", "passive_damping", "source"},
+           what);
     if (!names.insert(name).second) r.fail(n, "duplicate muscle name '" + name + "'");
     m.names.push_back(name);
     m.where.push_back(r.where(n));
@@ -264,6 +283,7 @@ void readMuscles(const Reader& r, const YAML::Node& root, ModelDescription& d,
     if (!path || path.size() < 2)
       r.fail(n, what + ": a path needs at least an origin and an insertion");
     for (const YAML::Node& p : path) {
+      r.keys(p, {"segment", "position", "source"}, what + " path point");
       PathPoint pp;
       pp.segment = r.segmentIndex(segments, p, "segment", what + " path point", false);
       pp.position =
@@ -288,11 +308,13 @@ void readSensors(const Reader& r, const YAML::Node& root, ModelDescription& d,
                  const std::map<std::string, int>& segments) {
   const YAML::Node sensors = root["sensors"];
   if (!sensors) return;
+  r.keys(sensors, {"accelerometers", "markers"}, "sensors");
   std::set<std::string> names;
   for (const YAML::Node& n : r.list(sensors, "accelerometers")) {
     Accelerometer a;
     a.name = r.string(n, "name", "accelerometer");
     const std::string what = "accelerometer '" + a.name + "'";
+    r.keys(n, {"name", "segment", "position", "orientation", "axes", "noise", "source"}, what);
     if (!names.insert(a.name).second) r.fail(n, "duplicate sensor name '" + a.name + "'");
     a.segment = r.segmentIndex(segments, n, "segment", what, false);
     a.frame.position = r.vec3(r.require(n, "position", what), what + ".position");
@@ -301,10 +323,15 @@ void readSensors(const Reader& r, const YAML::Node& root, ModelDescription& d,
     if (!axes) {
       a.axes = {0, 1, 2};
     } else {
+      // one to three distinct axes: every reader of a.axes takes at least one channel
+      if (!axes.IsSequence() || axes.size() < 1 || axes.size() > 3)
+        r.fail(axes, what + ": axes must be a list of one to three of x, y, z");
       for (const YAML::Node& ax : axes) {
-        const std::string s = ax.as<std::string>();
+        const std::string s = ax.IsScalar() ? ax.Scalar() : std::string();
         if (s != "x" && s != "y" && s != "z")
           r.fail(ax, what + ": axes are x, y or z, got '" + s + "'");
+        if (std::find(a.axes.begin(), a.axes.end(), s[0] - 'x') != a.axes.end())
+          r.fail(ax, what + ": axis " + s + " is listed twice");
         a.axes.push_back(s[0] - 'x');
       }
     }
@@ -316,6 +343,7 @@ void readSensors(const Reader& r, const YAML::Node& root, ModelDescription& d,
     Marker mk;
     mk.name = r.string(n, "name", "marker");
     const std::string what = "marker '" + mk.name + "'";
+    r.keys(n, {"name", "segment", "position", "source"}, what);
     if (!names.insert(mk.name).second) r.fail(n, "duplicate sensor name '" + mk.name + "'");
     mk.segment = r.segmentIndex(segments, n, "segment", what, false);
     mk.position = r.vec3(r.require(n, "position", what), what + ".position");
@@ -329,6 +357,7 @@ FunctionPtr couplingFunction(const Reader& r, const YAML::Node& n, double sx, do
                              const std::string& what) {
   if (!n.IsMap()) r.fail(n, what + ".function must be a mapping with a 'type'");
   const std::string type = r.string(n, "type", what + ".function");
+  r.keys(n, {"type", "value", "slope", "intercept", "coefficients", "x", "y"}, what + ".function");
   auto knots = [&](const char* key) {
     const YAML::Node k = r.require(n, key, what + ".function");
     if (!k.IsSequence()) r.fail(k, what + ".function." + key + " must be a list of numbers");
@@ -378,6 +407,7 @@ void readCouplings(const Reader& r, const YAML::Node& root, ModelDescription& d)
     CoordinateCoupling c;
     c.name = r.string(n, "name", "coupling");
     const std::string what = "coupling '" + c.name + "'";
+    r.keys(n, {"name", "dependent", "independent", "function", "source"}, what);
     c.where = r.where(n);
     c.dependent = coordinate(n, "dependent", what);
     c.independent = coordinate(n, "independent", what);
@@ -395,6 +425,7 @@ void readContactPoints(const Reader& r, const YAML::Node& root, ModelDescription
     Marker p;
     p.name = r.string(n, "name", "contact point");
     const std::string what = "contact point '" + p.name + "'";
+    r.keys(n, {"name", "segment", "position", "source"}, what);
     if (!names.insert(p.name).second) r.fail(n, "duplicate contact point name '" + p.name + "'");
     p.segment = r.segmentIndex(segments, n, "segment", what, false);
     p.position = r.vec3(r.require(n, "position", what), what + ".position");
@@ -408,12 +439,18 @@ ModelDescription parseModelYaml(const std::string& text, const std::string& file
   YAML::Node root;
   try {
     root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
+  } catch (const YAML::Exception& e) {
     throw InputError(file + ":" + std::to_string(e.mark.line + 1) +
                      ": YAML syntax error: " + e.msg);
   }
   const Reader r(file);
   if (!root.IsMap()) throw InputError(file + ": a model file is a YAML mapping");
+  validateYamlDocument(root, file);
+  r.keys(root,
+         {"format", "name", "description", "sources", "gravity", "subject", "segments", "joints",
+          "muscles", "sensors", "couplings", "contact_points"},
+         "model");
+  if (root["subject"]) r.keys(root["subject"], {"height", "mass"}, "subject");
   ModelDescription d;
   d.file = file;
   try {
@@ -454,26 +491,54 @@ std::string builtinModelDir() {
 
 std::string resolveModelPath(const std::string& nameOrPath) {
   namespace fs = std::filesystem;
-  if (fs::exists(nameOrPath) && fs::is_regular_file(nameOrPath)) return nameOrPath;
+  std::error_code ec;  // (a symlink loop or an over-long name: no such model, not an exception)
+  if (fs::is_regular_file(nameOrPath, ec)) return nameOrPath;
   for (const char* ext : {".yaml", ".osim"}) {
     const fs::path builtin = fs::path(builtinModelDir()) / (nameOrPath + ext);
-    if (fs::exists(builtin)) return builtin.string();
+    if (fs::exists(builtin, ec)) return builtin.string();
   }
   std::vector<std::string> names;
-  if (fs::exists(builtinModelDir())) {
-    for (const auto& e : fs::directory_iterator(builtinModelDir()))
-      if (e.path().extension() == ".yaml") names.push_back(e.path().stem().string());
-  }
+  for (fs::directory_iterator it(builtinModelDir(), ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().extension() == ".yaml") names.push_back(it->path().stem().string());
   throw InputError("no model file '" + nameOrPath +
                    "' and no built-in model of that name; built-in: " +
                    io_detail::nearestNames(nameOrPath, names, static_cast<int>(names.size())));
+}
+
+void printImportWarnings(const std::vector<std::string>& warnings, std::ostream& out) {
+  // the kind of a warning: its text without the "file:line: " prefix and with every quoted name
+  // blanked, so "<Foo> 'a' not imported" and "<Foo> 'b' not imported" are one kind
+  auto kindOf = [](const std::string& w) {
+    std::string k;
+    bool quoted = false;
+    for (char c : w.substr(w.find(": ") == std::string::npos ? 0 : w.find(": ") + 2)) {
+      if (c == '\'') {
+        quoted = !quoted;
+        k += quoted ? "'...'" : "";
+      } else if (!quoted) {
+        k += c;
+      }
+    }
+    return k;
+  };
+  constexpr int kShown = 3;
+  std::map<std::string, int> count;
+  std::vector<std::string> order;
+  for (const std::string& w : warnings) {
+    const int n = ++count[kindOf(w)];
+    if (n == 1) order.push_back(kindOf(w));
+    if (n <= kShown) out << "warning: " << w << "\n";
+  }
+  for (const std::string& k : order)
+    if (count[k] > kShown)
+      out << "warning: ... and " << count[k] - kShown << " more like that (" << k << ")\n";
 }
 
 std::unique_ptr<Model> loadModel(const std::string& nameOrPath) {
   const std::string path = resolveModelPath(nameOrPath);
   if (std::filesystem::path(path).extension() == ".osim") {
     ModelDescription d = readOsim(path);
-    for (const std::string& w : d.warnings) std::cerr << "warning: " << w << "\n";
+    printImportWarnings(d.warnings, std::cerr);
     return std::make_unique<Model>(std::move(d));
   }
   return std::make_unique<Model>(readModelYaml(path));

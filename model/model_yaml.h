@@ -4,8 +4,10 @@
 
 #include "model/model.h"
 
+#include <iosfwd>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace sinew {
 
@@ -18,7 +20,11 @@ ModelDescription readModelYaml(const std::string& path);
 std::string builtinModelDir();
 /** A built-in model name (e.g. "arm2") or a path to a .yaml or .osim file, resolved to a path. */
 std::string resolveModelPath(const std::string& nameOrPath);
-/** Loads a model by built-in name or path and builds it. */
+/** Prints an import's warnings, one line each, but at most 3 of one kind (same text up to the
+ * location and the quoted names) followed by "... and N more like that": a model with a million
+ * unknown elements gives a few lines, not a million. */
+void printImportWarnings(const std::vector<std::string>& warnings, std::ostream& out);
+/** Loads a model by built-in name or path and builds it (warnings via printImportWarnings). */
 std::unique_ptr<Model> loadModel(const std::string& nameOrPath);
 
 }  // namespace sinew

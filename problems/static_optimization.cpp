@@ -545,6 +545,17 @@ class ChunkSolver {
     out.tau = m_problem->tau();  // reduced onto the independent coordinates
     out.torqueResidual = m_problem->calcTorqueResidual(x);
     out.unactuatedTorque = m_problem->calcUnactuatedTorque();
+    const double residualTolerance =
+        m_options.residualTolerance + 1e-6 * out.tau.lpNorm<Eigen::Infinity>();
+    if (!(out.torqueResidual <= residualTolerance) &&
+        (out.status == Status::Solved || out.status == Status::SolvedAcceptable)) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "torque residual " << out.torqueResidual << " N·m or N exceeds the tolerance "
+         << residualTolerance << " (the solver stopped short of the torques)";
+      out.status = Status::Failed;
+      out.message = os.str();
+    }
     // a torque on a coordinate nothing acts on is not matched, whatever the rows say: the frame
     // has no solution (as OpenSim's optimiser fails its acceleration constraint there)
     if (out.unactuatedTorque > 1e-6 * (1.0 + out.tau.lpNorm<Eigen::Infinity>()) &&
@@ -611,6 +622,8 @@ StaticOptimizationTrialResult solveStaticOptimization(
   if (options.solver == "fast" && options.problem.activationExponent != 2.0)
     throw InputError("static optimisation: the fast solver needs activation exponent 2, got " +
                      std::to_string(options.problem.activationExponent) + " (use ipopt)");
+  if (!(options.residualTolerance > 0.0) || !std::isfinite(options.residualTolerance))
+    throw InputError("static optimisation: the residual tolerance must be finite and > 0");
   if (options.threads < 1)
     throw InputError("static optimisation: threads must be >= 1, got " +
                      std::to_string(options.threads));
@@ -645,6 +658,7 @@ StaticOptimizationTrialResult solveStaticOptimization(
       const int end = static_cast<int>(static_cast<long>(n) * (c + 1) / chunks);
       ChunkSolver solver(model, options);
       for (int k = begin; k < end; ++k) {
+        if (options.stop && options.stop->load()) break;
         trial.frames[k] = solver.solve(frames[k]);
         finish(k);
       }
@@ -666,6 +680,10 @@ StaticOptimizationTrialResult solveStaticOptimization(
   }
   for (const std::exception_ptr& e : errors)
     if (e) std::rethrow_exception(e);
+  if (nextToDeliver < n) {  // stopped: only the delivered prefix is a result
+    trial.interrupted = true;
+    trial.frames.resize(nextToDeliver);
+  }
 
   for (const StaticOptimizationFrameResult& f : trial.frames)
     if (f.feasibilityUndetermined) {

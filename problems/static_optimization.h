@@ -30,6 +30,7 @@
 
 #include <Eigen/Core>
 
+#include <atomic>
 #include <functional>
 #include <limits>
 #include <string>
@@ -244,13 +245,22 @@ struct StaticOptimizationRunOptions {
    * does not tell. Without reserves, a frame it proves infeasible is not solved again: its
    * status is Infeasible and its activations are the phase 1's least-squares ones. */
   bool checkFeasibility = true;
+  /** A frame the optimiser calls solved whose torque residual exceeds residualTolerance +
+   * 1e-6 max|τ| (N·m or N) is reported as Failed, with both numbers in its message: a solution
+   * that does not hold the torques is no solution (with a spiked sample BoxQp and Ipopt can stop
+   * "converged" millions of N·m off). 1e-2 is Ipopt's acceptable constraint violation. */
+  double residualTolerance = 1e-2;
   /** Called once per finished frame, in frame order (frames of later chunks are held until the
    * earlier ones are done), from whichever worker thread finishes it; calls never overlap. */
   std::function<void(int index, const StaticOptimizationFrameResult&)> onFrame;
+  /** When set and it becomes true (a SIGINT, app/interrupt.h), no further frame is started: the
+   * result holds the frames delivered to onFrame so far and interrupted is true. */
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct StaticOptimizationTrialResult {
   std::string solver;
+  bool interrupted = false;  ///< stopped through RunOptions::stop: frames is the finished prefix
   std::vector<StaticOptimizationFrameResult> frames;
   std::vector<int> rowCoordinates, reserveCoordinates, unactuatedCoordinates;
   std::vector<double> infeasibleWithoutReserves;  ///< times of frames muscles alone cannot match

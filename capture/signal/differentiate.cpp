@@ -103,25 +103,25 @@ Eigen::VectorXd differentiate(const Eigen::VectorXd& t, const Eigen::VectorXd& y
 
 Eigen::VectorXd calcDerivative(const Eigen::VectorXd& time, const Eigen::VectorXd& y,
                                DerivativeMethod method) {
-  checkInput(time, y.size(), 1, "calcDerivative");
-  checkFinite(time, y, "calcDerivative");
+  checkInput(time, y.size(), 1, "differentiating");
+  checkFinite(time, y, "differentiating");
   return differentiate(time, y, 1, method);
 }
 
 Eigen::VectorXd calcSecondDerivative(const Eigen::VectorXd& time, const Eigen::VectorXd& y,
                                      DerivativeMethod method) {
-  checkInput(time, y.size(), 2, "calcSecondDerivative");
-  checkFinite(time, y, "calcSecondDerivative");
+  checkInput(time, y.size(), 2, "differentiating twice");
+  checkFinite(time, y, "differentiating twice");
   return differentiate(time, y, 2, method);
 }
 
 Eigen::MatrixXd calcDerivativeColumns(const Eigen::VectorXd& time, const Eigen::MatrixXd& y,
                                       DerivativeMethod method) {
-  checkInput(time, y.rows(), 1, "calcDerivativeColumns");
+  checkInput(time, y.rows(), 1, "differentiating the columns");
   Eigen::MatrixXd d(y.rows(), y.cols());
   for (Eigen::Index j = 0; j < y.cols(); ++j) {
     const Eigen::VectorXd column = y.col(j);
-    checkFinite(time, column, "calcDerivativeColumns");
+    checkFinite(time, column, "differentiating the columns");
     d.col(j) = differentiate(time, column, 1, method);
   }
   return d;
@@ -129,11 +129,11 @@ Eigen::MatrixXd calcDerivativeColumns(const Eigen::VectorXd& time, const Eigen::
 
 Eigen::MatrixXd calcSecondDerivativeColumns(const Eigen::VectorXd& time, const Eigen::MatrixXd& y,
                                             DerivativeMethod method) {
-  checkInput(time, y.rows(), 2, "calcSecondDerivativeColumns");
+  checkInput(time, y.rows(), 2, "differentiating the columns twice");
   Eigen::MatrixXd d(y.rows(), y.cols());
   for (Eigen::Index j = 0; j < y.cols(); ++j) {
     const Eigen::VectorXd column = y.col(j);
-    checkFinite(time, column, "calcSecondDerivativeColumns");
+    checkFinite(time, column, "differentiating the columns twice");
     d.col(j) = differentiate(time, column, 2, method);
   }
   return d;
