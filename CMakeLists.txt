@@ -24,6 +24,15 @@ if(SINEW_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# tests/fuzz (clang only, a separate build: scripts/test --fuzz): every library instrumented for
+# libFuzzer's coverage, with address and undefined-behaviour checks that abort on the first error
+option(SINEW_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+if(SINEW_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 find_package(Simbody REQUIRED)

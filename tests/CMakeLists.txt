@@ -33,3 +33,8 @@ foreach(dir ${test_dirs})
     add_dependencies(${name} sinew)
   endif()
 endforeach()
+
+# libFuzzer targets (a separate clang configure, -DSINEW_FUZZ=ON: scripts/test --fuzz)
+if(SINEW_FUZZ)
+  add_subdirectory(fuzz)
+endif()

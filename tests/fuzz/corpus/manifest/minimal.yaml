@@ -1,0 +1,3 @@
+format: sinew-trial-1
+name: m
+coordinates: coordinates.mot
