@@ -167,7 +167,8 @@ void validateCustomJoint(const Joint& joint) {
         (X->rotation * X->rotation.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-9) {
       throw InputError(what + "bad frame");
     }
-    requireAtMost(X->position.norm(), kMaxDistance, what + "frame position", "m");
+    requireAtMost(X->position.lpNorm<Eigen::Infinity>(), kMaxDistance, what + "frame position",
+                  "m");
   }
 }
 
@@ -176,7 +177,7 @@ void validateDescription(const ModelDescription& d) {
   requireUnique(d.segments, "segment");
   requireUnique(d.joints, "joint");
   if (!d.gravity.allFinite()) throw InputError(d.file + ": gravity is not finite");
-  requireAtMost(d.gravity.norm(), kMaxGravity, d.file + ": gravity", "m/s^2");
+  requireAtMost(d.gravity.lpNorm<Eigen::Infinity>(), kMaxGravity, d.file + ": gravity", "m/s^2");
   for (const Segment& s : d.segments) {
     if (s.name == "ground")
       throw InputError(at(s.where) + "'ground' is reserved, not a segment name");
@@ -194,7 +195,7 @@ void validateDescription(const ModelDescription& d) {
          << " kg (check the units)";
       throw InputError(os.str());
     }
-    requireAtMost(s.com.norm(), kMaxDistance, what + "com", "m");
+    requireAtMost(s.com.lpNorm<Eigen::Infinity>(), kMaxDistance, what + "com", "m");
     validateInertia(s);
     requireAtMost(s.inertia.cwiseAbs().maxCoeff(), kMaxInertia, what + "inertia", "kg*m^2");
   }
@@ -249,7 +250,7 @@ void validateDescription(const ModelDescription& d) {
           (X->rotation * X->rotation.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-9) {
         throw InputError(at(joint.where) + "joint '" + joint.name + "': bad frame");
       }
-      requireAtMost(X->position.norm(), kMaxDistance,
+      requireAtMost(X->position.lpNorm<Eigen::Infinity>(), kMaxDistance,
                     at(joint.where) + "joint '" + joint.name + "': frame position", "m");
     }
   }
@@ -372,11 +373,7 @@ void validateDescription(const ModelDescription& d) {
     };
     positive(m.maxIsometricForce[i], "max_isometric_force");
     positive(m.optimalFiberLength[i], "optimal_fiber_length");
-    nonNegative(m.tendonSlackLength[i], "tendon_slack_length");
-    positive(m.maxContractionVelocity[i], "max_contraction_velocity");
-    nonNegative(m.passiveStiffness[i], "passive_stiffness");
-    nonNegative(m.passiveRestLength[i], "passive_rest_length");
-    nonNegative(m.passiveDamping[i], "passive_damping");
+    // (before the values derived from these, such as the default passive stiffness)
     requireAtMost(m.maxIsometricForce[i], kMaxForce, where + "max_isometric_force", "N");
     requireAtMost(m.optimalFiberLength[i], kMaxLength, where + "optimal_fiber_length", "m");
     if (m.optimalFiberLength[i] < kMinFiberLength) {
@@ -385,6 +382,11 @@ void validateDescription(const ModelDescription& d) {
          << " m is below " << kMinFiberLength << " m (check the units)";
       throw InputError(os.str());
     }
+    nonNegative(m.tendonSlackLength[i], "tendon_slack_length");
+    positive(m.maxContractionVelocity[i], "max_contraction_velocity");
+    nonNegative(m.passiveStiffness[i], "passive_stiffness");
+    nonNegative(m.passiveRestLength[i], "passive_rest_length");
+    nonNegative(m.passiveDamping[i], "passive_damping");
     requireAtMost(m.tendonSlackLength[i], kMaxLength, where + "tendon_slack_length", "m");
     requireAtMost(m.passiveRestLength[i], kMaxLength, where + "passive_rest_length", "m");
     requireAtMost(m.maxContractionVelocity[i], kMaxContractionSpeed,
@@ -392,7 +394,8 @@ void validateDescription(const ModelDescription& d) {
     requireAtMost(m.passiveStiffness[i], kMaxStiffness, where + "passive_stiffness", "N/m");
     requireAtMost(m.passiveDamping[i], kMaxDamping, where + "passive_damping", "N*s/m");
     for (int p = m.pathStart[i]; p < m.pathStart[i + 1]; ++p)
-      requireAtMost(m.points[p].position.norm(), kMaxDistance, where + "path point", "m");
+      requireAtMost(m.points[p].position.lpNorm<Eigen::Infinity>(), kMaxDistance,
+                    where + "path point", "m");
     const double lo = m.minActivation.size() ? m.minActivation[i] : 0.0;
     const double hi = m.maxActivation.size() ? m.maxActivation[i] : 1.0;
     if (!(0.0 <= lo && lo <= hi && hi <= 1.0))

@@ -1,0 +1,493 @@
+// reliability_test.cpp: issue 16 through the `sinew` command, one test per class of hostile or
+// careless input: each ends in exit 1 and a message naming the file and line, the option or the
+// frame (asserted on the text the user reads), never a signal or exit 2; nothing runs in a shell;
+// a write that fails (a file-size limit standing in for a full disk: it works as root and in CI)
+// exits 1 naming the file and leaves no truncated file; SIGINT and SIGTERM keep the finished rows
+// and write summary.json with "interrupted": true and exit 130/143. The commands are run with an
+// argument vector (fork/execv), so names with quotes reach sinew exactly as written.
+#include "capture/io/sto.h"
+#include "capture/synthetic.h"
+#include "capture/trial.h"
+#include "model/model_yaml.h"
+#include "problems/torque_experiment.h"
+
+#include "tests/support/cli.h"
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <thread>
+
+namespace sinew {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Run {
+  int exitCode = -1;  ///< the exit status, or -1 when killed by a signal
+  int signal = 0;     ///< the signal that killed it, or 0
+  std::string log;    ///< stdout and stderr
+};
+
+/** Runs build/bin/sinew with args (no shell); `child` runs in the child before exec (limits,
+ * environment); `whileRunning` runs in the parent with the child's pid. */
+Run runCli(const std::vector<std::string>& args, const std::function<void()>& child = {},
+           const std::function<void(pid_t)>& whileRunning = {}) {
+  const std::string logFile =
+      test::scratchPath("reliability_log_" + std::to_string(::getpid()) + ".txt");
+  const std::string exe = std::string(SINEW_BINARY_DIR) + "/bin/sinew";
+  std::vector<char*> argv{const_cast<char*>(exe.c_str())};
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(logFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    if (child) child();
+    ::execv(exe.c_str(), argv.data());
+    ::_exit(127);
+  }
+  if (whileRunning) whileRunning(pid);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  Run r;
+  if (WIFEXITED(status)) r.exitCode = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+  std::ifstream in(logFile);
+  std::stringstream s;
+  s << in.rdbuf();
+  r.log = s.str();
+  return r;
+}
+
+/** Expects exit code 1 and every piece of text in the message. */
+void expectRefused(const Run& r, const std::vector<std::string>& pieces) {
+  EXPECT_EQ(r.exitCode, 1) << r.log;
+  EXPECT_EQ(r.log.find("internal error"), std::string::npos) << r.log;
+  for (const std::string& p : pieces)
+    EXPECT_NE(r.log.find(p), std::string::npos) << p << "\n" << r.log;
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void writeText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+/** arm2.yaml with `from` replaced by `to` (once), written to a scratch file; its path. */
+std::string editedModel(const std::string& name, const std::string& from, const std::string& to) {
+  std::string text = readText(builtinModelDir() + "/arm2.yaml");
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  const std::string path = test::scratchPath(name + ".yaml");
+  writeText(path, text);
+  return path;
+}
+
+/** The 1-based line of the first occurrence of `text` in the file. */
+int lineOf(const std::string& path, const std::string& text) {
+  const std::string s = readText(path);
+  const size_t at = s.find(text);
+  return at == std::string::npos
+             ? 0
+             : 1 + static_cast<int>(std::count(s.begin(), s.begin() + at, '\n'));
+}
+
+/** The arm2 fast motion on arm2_6m as a trial folder (coordinates at 200 Hz, accelerometers),
+ * `repeat` times over (a long trial for the interrupt test); the manifest's path. */
+std::string arm2Trial(const std::string& name, int repeat = 1) {
+  const auto model = loadModel("arm2_6m");
+  double end = 0;
+  const MinimumJerkMotion motion = arm2Motion(true, end);
+  CaptureOptions co;
+  co.endTime = end;
+  const Capture cap = synthesizeCapture(*model, motion, co);
+  Trial t;
+  t.name = name;
+  const int ns = cap.markers.numFrames();
+  t.coordinates.name = "coordinates";
+  t.coordinates.labels = {"shoulder", "elbow"};
+  t.coordinates.time.resize(repeat * ns);
+  t.coordinates.data.resize(repeat * ns, 2);
+  const double period = cap.markers.time[ns - 1] + (cap.markers.time[1] - cap.markers.time[0]);
+  for (int k = 0; k < repeat; ++k)
+    for (int i = 0; i < ns; ++i) {
+      t.coordinates.time[k * ns + i] = k * period + cap.markers.time[i];
+      t.coordinates.data.row(k * ns + i) = cap.truth.data.block(5 * i, 0, 1, 2);
+    }
+  if (repeat == 1) t.accelerometers = cap.accelerometers;
+  return writeTrial(test::freshDir("trial_" + name), t, *model);
+}
+
+// --- crashes ---------------------------------------------------------------------------------
+
+TEST(Reliability, AccelerometerAxesMustBeOneToThreeOfXyz) {
+  const std::string from = "axes: [x, y]";
+  ASSERT_NE(readText(builtinModelDir() + "/arm2.yaml").find(from), std::string::npos);
+  for (const auto& [name, axes, message] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"axes_empty", "axes: []", "axes must be a list of one to three of x, y, z"},
+           {"axes_scalar", "axes: x", "axes must be a list of one to three of x, y, z"},
+           {"axes_twice", "axes: [x, x]", "axis x is listed twice"},
+           {"axes_map", "axes: [{a: 1}]", "axes are x, y or z"}}) {
+    const std::string model = editedModel(name, from, axes);
+    const std::string where = model + ":" + std::to_string(lineOf(model, axes));
+    expectRefused(runCli({"model", "info", model}), {where, message});
+    // the commands that used to crash in estimateAccelerations refuse it at model read
+    expectRefused(runCli({"experiment", model, "--out", test::freshDir(name)}), {where});
+  }
+}
+
+TEST(Reliability, OptionValuesAreCheckedByTheParser) {
+  const std::string out = test::freshDir("options");
+  for (const std::string& rate : {"1e300", "1e10", "1e15", "0", "-5"})
+    expectRefused(runCli({"experiment", "arm2", "--out", out, "--accel-rate", rate}),
+                  {"--accel-rate"});
+  for (const char* opt : {"--rtol", "--atol"})
+    for (const std::string& v : {"0", "-1", "nan", "inf"})
+      expectRefused(runCli({"reconstruct", "arm2", "demo", out, "--out", out, opt, v}), {opt});
+  // NaN and infinity never become a default, for any number option of any command
+  expectRefused(runCli({"solve", "arm2", "demo", "--out", out, "--lowpass", "nan"}),
+                {"--lowpass expects a finite number, got 'nan'"});
+  expectRefused(runCli({"emg", "arm2", "demo", out, "--out", out, "--delay", "nan"}), {"--delay"});
+  expectRefused(runCli({"emg", "arm2", "demo", out, "--out", out, "--delay", "1e300"}),
+                {"--delay"});
+  // usage errors are exit 1, whatever CLI11's own code for them
+  expectRefused(runCli({"solve", "arm2", "demo", "--out", out, "--threads", "many"}),
+                {"--threads"});
+  expectRefused(runCli({"solve", "arm2", "demo", "--out", out, "--no-such-option"}),
+                {"--no-such-option"});
+  expectRefused(runCli({"solve", "arm2"}), {"--out"});
+  // a huge number is printed as a number, not 300 digits
+  const Run r = runCli({"solve", "arm2", "demo", "--out", out, "--lowpass", "-1e300"});
+  expectRefused(r, {"--lowpass"});
+  EXPECT_EQ(r.log.find("0000000000"), std::string::npos) << r.log;
+}
+
+TEST(Reliability, ImplausibleModelNumbersAreRefusedWithFileAndLine) {
+  // each edit is one value of arm2.yaml that is finite but far outside any body
+  for (const auto& [name, from, to, what] :
+       std::vector<std::tuple<std::string, std::string, std::string, std::string>>{
+           {"mass", "mass: 2.05", "mass: 1e16", "mass is implausible"},
+           {"tiny_mass", "mass: 2.05", "mass: 1e-300", "mass is implausible"},
+           {"com", "com: [0, -0.140, 0]", "com: [0, -1e8, 0]", "com is implausible"},
+           {"inertia", "inertia: [0.013393333333, 0.0009225, 0.013393333333]",
+            "inertia: [1e300, 1e300, 1e300]", "inertia is implausible"},
+           {"gravity", "gravity: [0, -9.81, 0]", "gravity: [0, -1e300, 0]",
+            "gravity is implausible"},
+           {"damping", "damping: 3.0", "damping: 1e300", "damping is implausible"}}) {
+    const std::string model = editedModel(name, from, to);
+    const Run r = runCli({"model", "info", model});
+    expectRefused(r, {model, what, "check the units"});
+    EXPECT_EQ(r.log.find("assert"), std::string::npos) << r.log;
+  }
+  // muscles: arm2_6m
+  std::string text = readText(builtinModelDir() + "/arm2_6m.yaml");
+  for (const auto& [key, value, what] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"max_isometric_force:", "1e300", "max_isometric_force is implausible"},
+           {"optimal_fiber_length:", "1e-300", "optimal_fiber_length is implausible"}}) {
+    std::string t = text;
+    const size_t at = t.find(key);
+    ASSERT_NE(at, std::string::npos);
+    const size_t eol = t.find('\n', at);
+    t.replace(at, eol - at, key + " " + value);
+    const std::string path = test::scratchPath("muscle_" + value + ".yaml");
+    writeText(path, t);
+    expectRefused(runCli({"model", "info", path}), {path, what, "muscle '"});
+  }
+}
+
+// --- no shell --------------------------------------------------------------------------------
+
+TEST(Reliability, FigureScriptsRunWithoutAShell) {
+  // a folder name that would run a command in a shell, and one with an apostrophe
+  const std::string base = test::freshDir("shell");
+  fs::create_directories(base);
+  const std::string pwned = base + "/PWNED";
+  for (const std::string& name :
+       {std::string("x';touch ") + pwned + ";'", std::string("O'Brien")}) {
+    const std::string out = base + "/" + name;
+    const Run r = runCli({"impedance-ellipses", "--out", out});
+    EXPECT_EQ(r.exitCode, 0) << r.log;
+    EXPECT_FALSE(fs::exists(pwned)) << "the folder name ran as a command";
+    EXPECT_TRUE(fs::exists(out + "/ellipses.json")) << r.log;
+    // figures, when matplotlib is there, land in the folder named exactly so
+    if (r.log.find("figures skipped") == std::string::npos)
+      EXPECT_FALSE(fs::is_empty(out)) << r.log;
+  }
+}
+
+TEST(Reliability, RenderWithoutATemporaryDirectory) {
+  const std::string png = test::scratchPath("render.png");
+  const Run r = runCli({"model", "render", "arm2", "--out", png},
+                       [] { ::setenv("TMPDIR", "/nonexistent/sinew/tmp", 1); });
+  // drawn when matplotlib is there; otherwise a named reason, never an internal error
+  EXPECT_NE(r.exitCode, 2) << r.log;
+  EXPECT_EQ(r.log.find("internal error"), std::string::npos) << r.log;
+  if (r.exitCode == 0) {
+    EXPECT_TRUE(fs::exists(png));
+  } else {
+    expectRefused(r, {png, "was not drawn"});
+  }
+}
+
+// --- nothing lost ----------------------------------------------------------------------------
+
+TEST(Reliability, AFailedWriteExitsOneNamingTheFileAndLeavesNoTruncatedFile) {
+  const std::string trial = arm2Trial("full_disk");
+  const std::string out = test::freshDir("full_disk");
+  // RLIMIT_FSIZE: writes past 16 kB fail with EFBIG, as on a full disk (ENOSPC) and for root too;
+  // activations.sto (201 rows of 6 muscles) is larger, the log is not
+  const Run r = runCli({"solve", "arm2_6m", trial, "--out", out, "--no-progress"}, [] {
+    ::signal(SIGXFSZ, SIG_IGN);
+    struct rlimit limit {
+      16 * 1024, 16 * 1024
+    };
+    ::setrlimit(RLIMIT_FSIZE, &limit);
+  });
+  expectRefused(r, {"write failed", "File too large", out + "/"});
+  // no .sto is left truncated under its name, and no empty summary
+  for (const char* file : {"activations.sto", "forces.sto", "summary.json"}) {
+    if (!fs::exists(out + "/" + file)) continue;
+    EXPECT_GT(fs::file_size(out + "/" + file), 0u) << file;
+    if (std::string(file) != "summary.json") EXPECT_NO_THROW(readSto(out + "/" + file)) << file;
+  }
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos)
+        << "temporary left: " << e.path();
+  // id writes torques.sto with writeSto: the same
+  const std::string idOut = test::freshDir("full_disk_id");
+  const Run id = runCli({"id", "arm2_6m", trial, "--out", idOut}, [] {
+    ::signal(SIGXFSZ, SIG_IGN);
+    struct rlimit limit {
+      4 * 1024, 4 * 1024
+    };
+    ::setrlimit(RLIMIT_FSIZE, &limit);
+  });
+  expectRefused(id, {"write failed", "File too large"});
+  EXPECT_FALSE(fs::exists(idOut + "/torques.sto") && fs::file_size(idOut + "/torques.sto") == 0);
+}
+
+/** Sends sig to a `sinew solve` of a long trial once it has written rows. */
+void expectInterruptedCleanly(int sig, int expectedExit) {
+  const std::string trial = arm2Trial("interrupt_" + std::to_string(sig), 60);
+  const std::string out = test::freshDir("interrupt_" + std::to_string(sig));
+  const Run r =
+      runCli({"solve", "arm2_6m", trial, "--out", out, "--solver", "ipopt", "--no-progress"}, {},
+             [&](pid_t pid) {
+               // wait until the solve has started (the temporary of activations.sto has rows)
+               for (int k = 0; k < 1800; ++k) {
+                 std::this_thread::sleep_for(std::chrono::milliseconds(100));
+                 std::error_code ec;
+                 for (const auto& e : fs::directory_iterator(out, ec))
+                   if (e.path().filename().string().rfind(".activations.sto.tmp-", 0) == 0 &&
+                       fs::file_size(e.path(), ec) > 4000) {
+                     ::kill(pid, sig);
+                     return;
+                   }
+               }
+               ::kill(pid, sig);
+             });
+  EXPECT_EQ(r.exitCode, expectedExit) << r.log;
+  EXPECT_NE(r.log.find("interrupted by signal"), std::string::npos) << r.log;
+  const nlohmann::json s = test::readSummary(out);
+  ASSERT_FALSE(s.is_null()) << "no summary.json";
+  EXPECT_EQ(s["interrupted"], true);
+  const int frames = s["frames"].get<int>();
+  EXPECT_GT(frames, 0);
+  EXPECT_LT(frames, s["frames_requested"].get<int>());
+  // every finished frame's row is there, in every table
+  for (const char* file : {"activations.sto", "forces.sto", "reserves.sto", "torques.sto"})
+    EXPECT_EQ(readSto(out + "/" + file).numSamples(), frames) << file;
+}
+
+TEST(Reliability, SigintEndsASolveCleanly) { expectInterruptedCleanly(SIGINT, 130); }
+TEST(Reliability, SigtermEndsASolveCleanly) { expectInterruptedCleanly(SIGTERM, 143); }
+
+// --- units -----------------------------------------------------------------------------------
+
+TEST(Reliability, OneDegreesRuleForBareFilesAndManifests) {
+  // coordinates.mot (in degrees) with inDegrees=yes, then without the key: read bare and through
+  // the manifest, the file without the key gives the torques of the file with it (both paths read
+  // a missing key as degrees, and say so), where it used to give radians through the manifest
+  const std::string trial = arm2Trial("units");
+  const std::string mot = fs::path(trial).parent_path().string() + "/coordinates.mot";
+  const std::string withKey = readText(mot);
+  std::string withoutKey = withKey;
+  const size_t at = withoutKey.find("inDegrees=yes\n");
+  ASSERT_NE(at, std::string::npos);
+  withoutKey.erase(at, std::string("inDegrees=yes\n").size());
+  for (const std::string& input : {mot, trial}) {
+    std::vector<TimeSeries> torques;
+    for (const std::string* text : {&withKey, &withoutKey}) {
+      writeText(mot, *text);
+      const std::string out = test::freshDir("units_out");
+      const Run r = runCli({"id", "arm2_6m", input, "--out", out});
+      ASSERT_EQ(r.exitCode, 0) << r.log;
+      EXPECT_EQ(r.log.find("no inDegrees in the header: rotational columns read as degrees") ==
+                    std::string::npos,
+                text == &withKey)
+          << input << "\n"
+          << r.log;
+      torques.push_back(readSto(out + "/torques.sto"));
+    }
+    ASSERT_EQ(torques[0].numSamples(), torques[1].numSamples());
+    EXPECT_EQ(torques[0].data, torques[1].data) << input;
+  }
+}
+
+// --- residual tolerance and measured samples -------------------------------------------------
+
+TEST(Reliability, SpikedSamplesAreRefusedOrFailTheirFrames) {
+  const std::string trial = arm2Trial("spike");
+  const std::string mot = fs::path(trial).parent_path().string() + "/coordinates.mot";
+  const std::string clean = readText(mot);
+  // the elbow sample of the 100th row: 1e300 is refused naming file, line and column
+  auto spiked = [&](const std::string& value) {
+    std::string s = clean;
+    size_t row = s.find("endheader");
+    for (int k = 0; k < 101; ++k) row = s.find('\n', row + 1);
+    const size_t field = s.find('\t', s.find('\t', row + 1) + 1);
+    s.replace(field + 1, s.find('\n', field) - field - 1, value);
+    writeText(mot, s);
+    return lineOf(mot, value);
+  };
+  const int line = spiked("1e300");
+  expectRefused(runCli({"solve", "arm2_6m", trial, "--out", test::freshDir("spike300")}),
+                {mot + ":" + std::to_string(line), "column 'elbow'", "implausible"});
+  // 2^31 degrees is finite and below any generic bound: the frames it spoils are failed (exit 3),
+  // never Solved with a residual of millions of N·m
+  spiked("2147483648");
+  const std::string out = test::freshDir("spike31");
+  const Run r = runCli({"solve", "arm2_6m", trial, "--out", out, "--lowpass", "0"});
+  const nlohmann::json s = test::readSummary(out);
+  ASSERT_FALSE(s.is_null()) << r.log;
+  EXPECT_EQ(r.exitCode, 3) << r.log;
+  EXPECT_GT(s["status_counts"].value("Failed", 0), 0) << s["status_counts"].dump();
+  EXPECT_FALSE(s["failed_frames"].empty());
+}
+
+// --- parsers ---------------------------------------------------------------------------------
+
+TEST(Reliability, UnknownDuplicateAndNonScalarYamlKeysAreRefused) {
+  const std::string typo = editedModel("typo", "damping: 3.0", "dampng: 3.0");
+  expectRefused(
+      runCli({"model", "info", typo}),
+      {typo + ":" + std::to_string(lineOf(typo, "dampng")), "unknown key 'dampng'", "'damping'"});
+  const std::string twice = editedModel("twice", "mass: 2.05", "mass: 2.05\n    mass: 3.0");
+  expectRefused(runCli({"model", "info", twice}),
+                {twice + ":" + std::to_string(lineOf(twice, "mass: 3.0")), "'mass' appears twice"});
+  // a manifest: a non-scalar key, also under emg.channels, and a channel mapped to no muscle
+  const std::string trial = arm2Trial("yaml_keys");
+  const std::string manifest = readText(trial);
+  for (const auto& [extra, message] : std::vector<std::pair<std::string, std::string>>{
+           {"? [a, b]\n: c\n", "a mapping key must be a plain name"},
+           {"emg:\n  file: coordinates.mot\n  channels:\n    ? [x, y]\n    : shoulder_flexor\n",
+            "a mapping key must be a plain name"},
+           {"emg:\n  file: coordinates.mot\n  channels:\n    elbow: []\n", "maps to no muscle"},
+           {"name: again\n", "'name' appears twice"}}) {
+    writeText(trial, manifest + extra);
+    expectRefused(runCli({"solve", "arm2_6m", trial, "--out", test::freshDir("yk")}),
+                  {trial + ":", message});
+  }
+}
+
+TEST(Reliability, NonUtf8TextIsRefusedAtReadTime) {
+  const std::string model = editedModel("latin1", "name: forearm", "name: fore\xE9rm");
+  expectRefused(runCli({"model", "info", model}),
+                {model + ":" + std::to_string(lineOf(model, "fore\xE9rm")), "not UTF-8"});
+  // a .sto label
+  const std::string trial = arm2Trial("latin1");
+  const std::string mot = fs::path(trial).parent_path().string() + "/coordinates.mot";
+  std::string s = readText(mot);
+  s.replace(s.find("\tshoulder"), 9, "\tshoulder\xFF");
+  writeText(mot, s);
+  const std::string out = test::freshDir("latin1_out");
+  expectRefused(runCli({"solve", "arm2_6m", trial, "--out", out}),
+                {mot + ":" + std::to_string(lineOf(mot, "shoulder\xFF")), "not UTF-8"});
+  EXPECT_FALSE(fs::exists(out + "/summary.json"));
+}
+
+TEST(Reliability, DuplicateStoColumnsAreRefused) {
+  const std::string trial = arm2Trial("dup_columns");
+  const std::string mot = fs::path(trial).parent_path().string() + "/coordinates.mot";
+  std::string s = readText(mot);
+  s.replace(s.find("\telbow"), 6, "\tshoulder");
+  writeText(mot, s);
+  expectRefused(runCli({"solve", "arm2_6m", trial, "--out", test::freshDir("dup_out")}),
+                {mot + ":" + std::to_string(lineOf(mot, "time\t")), "'shoulder' appears twice"});
+}
+
+TEST(Reliability, PoseSettingsTakeOnlyKnownUnits) {
+  const Run ok = runCli({"model", "moment-arms", "arm2", "--set", "elbow=90deg"});
+  EXPECT_EQ(ok.exitCode, 0) << ok.log;
+  const Run rad = runCli({"model", "moment-arms", "arm2", "--set", "elbow=1.5707963267948966rad"});
+  EXPECT_EQ(rad.exitCode, 0) << rad.log;
+  EXPECT_EQ(ok.log, rad.log);  // 90 deg is pi/2 rad
+  expectRefused(runCli({"model", "moment-arms", "arm2", "--set", "elbow=90dg"}),
+                {"--set elbow=90dg", "deg or rad"});
+  expectRefused(runCli({"model", "moment-arms", "arm2", "--set", "elbow=nan"}),
+                {"--set elbow=nan"});
+}
+
+TEST(Reliability, ExportTrialIntoItsOwnFolderIsRefused) {
+  const std::string trial = arm2Trial("export_self");
+  const std::string dir = fs::path(trial).parent_path().string();
+  const std::string before = readText(dir + "/coordinates.mot");
+  expectRefused(runCli({"solve", "arm2_6m", trial, "--out", test::freshDir("export_self_out"),
+                        "--export-trial", dir}),
+                {dir, "was read from"});
+  EXPECT_EQ(readText(dir + "/coordinates.mot"), before);
+}
+
+TEST(Reliability, UnresolvablePathsAreNamedErrors) {
+  // a symlink loop and an over-long name, as trial and model
+  const std::string loop = test::scratchPath("loop");
+  fs::create_symlink(loop, loop);
+  const std::string longName = "/tmp/" + std::string(5000, 'a');
+  for (const std::string& p : {loop, longName}) {
+    const Run r = runCli({"solve", "arm2_6m", p, "--out", test::freshDir("paths")});
+    EXPECT_EQ(r.exitCode, 1) << r.log;
+    EXPECT_EQ(r.log.find("internal error"), std::string::npos) << r.log;
+    const Run m = runCli({"model", "info", p});
+    EXPECT_EQ(m.exitCode, 1) << m.log;
+    EXPECT_EQ(m.log.find("internal error"), std::string::npos) << m.log;
+  }
+}
+
+TEST(Reliability, CalibrationFileValuesAreBounded) {
+  const std::string trial = arm2Trial("calibration");
+  for (const auto& [entry, what] : std::vector<std::pair<std::string, std::string>>{
+           {R"("force_scales": {"elbow_flexor": {"value": 1e300}})", "force scale of muscle"},
+           {R"("force_scales": {"elbow_flexor": {"value": -1}})", "force scale of muscle"},
+           {R"("force_scales": {}, "x": 0)", ""}}) {
+    const std::string file = test::scratchPath("calibration.json");
+    const bool bad = !what.empty();
+    writeText(file, std::string(R"({"gains": {}, "activation_dynamics": {"tau_act": {"value": )") +
+                        (bad ? "0.015" : "1e300") + R"(}, "tau_deact": {"value": 0.06}}, )" +
+                        entry + "}");
+    expectRefused(
+        runCli({"solve", "arm2_6m", trial, "--out", test::freshDir("cal"), "--calibration", file}),
+        {file, bad ? what : "tau_act (s) is 1e+300"});
+  }
+}
+
+}  // namespace
+}  // namespace sinew
