@@ -163,6 +163,12 @@ std::ifstream openForReading(const std::string& path) {
 void setSamples(TimeSeries& series, const std::vector<double>& values, int nc,
                 const std::vector<int>& rowLines, const std::string& source) {
   const auto ns = static_cast<Eigen::Index>(rowLines.size());
+  if (ns == 0) {  // no rows: no Map over an empty vector's null data (UB, found by sto_fuzzer)
+    series.time.resize(0);
+    series.data.resize(0, nc - 1);
+    validateTimeSeries(series, source, rowLines);
+    return;
+  }
   const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
       table(values.data(), ns, nc);
   series.time = table.col(0);

@@ -34,7 +34,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliRun {
   int exitCode = -1;  ///< the exit status, or -1 when killed by a signal
   int signal = 0;     ///< the signal that killed it, or 0
   std::string log;    ///< stdout and stderr
@@ -42,8 +42,8 @@ struct Run {
 
 /** Runs build/bin/sinew with args (no shell); `child` runs in the child before exec (limits,
  * environment); `whileRunning` runs in the parent with the child's pid. */
-Run runCli(const std::vector<std::string>& args, const std::function<void()>& child = {},
-           const std::function<void(pid_t)>& whileRunning = {}) {
+CliRun runCli(const std::vector<std::string>& args, const std::function<void()>& child = {},
+              const std::function<void(pid_t)>& whileRunning = {}) {
   const std::string logFile =
       test::scratchPath("reliability_log_" + std::to_string(::getpid()) + ".txt");
   const std::string exe = std::string(SINEW_BINARY_DIR) + "/bin/sinew";
@@ -62,7 +62,7 @@ Run runCli(const std::vector<std::string>& args, const std::function<void()>& ch
   if (whileRunning) whileRunning(pid);
   int status = 0;
   ::waitpid(pid, &status, 0);
-  Run r;
+  CliRun r;
   if (WIFEXITED(status)) r.exitCode = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
   std::ifstream in(logFile);
@@ -73,7 +73,7 @@ Run runCli(const std::vector<std::string>& args, const std::function<void()>& ch
 }
 
 /** Expects exit code 1 and every piece of text in the message. */
-void expectRefused(const Run& r, const std::vector<std::string>& pieces) {
+void expectRefused(const CliRun& r, const std::vector<std::string>& pieces) {
   EXPECT_EQ(r.exitCode, 1) << r.log;
   EXPECT_EQ(r.log.find("internal error"), std::string::npos) << r.log;
   for (const std::string& p : pieces)
@@ -175,7 +175,7 @@ TEST(Reliability, OptionValuesAreCheckedByTheParser) {
                 {"--no-such-option"});
   expectRefused(runCli({"solve", "arm2"}), {"--out"});
   // a huge number is printed as a number, not 300 digits
-  const Run r = runCli({"solve", "arm2", "demo", "--out", out, "--lowpass", "-1e300"});
+  const CliRun r = runCli({"solve", "arm2", "demo", "--out", out, "--lowpass", "-1e300"});
   expectRefused(r, {"--lowpass"});
   EXPECT_EQ(r.log.find("0000000000"), std::string::npos) << r.log;
 }
@@ -193,7 +193,7 @@ TEST(Reliability, ImplausibleModelNumbersAreRefusedWithFileAndLine) {
             "gravity is implausible"},
            {"damping", "damping: 3.0", "damping: 1e300", "damping is implausible"}}) {
     const std::string model = editedModel(name, from, to);
-    const Run r = runCli({"model", "info", model});
+    const CliRun r = runCli({"model", "info", model});
     expectRefused(r, {model, what, "check the units"});
     EXPECT_EQ(r.log.find("assert"), std::string::npos) << r.log;
   }
@@ -224,7 +224,7 @@ TEST(Reliability, FigureScriptsRunWithoutAShell) {
   for (const std::string& name :
        {std::string("x';touch ") + pwned + ";'", std::string("O'Brien")}) {
     const std::string out = base + "/" + name;
-    const Run r = runCli({"impedance-ellipses", "--out", out});
+    const CliRun r = runCli({"impedance-ellipses", "--out", out});
     EXPECT_EQ(r.exitCode, 0) << r.log;
     EXPECT_FALSE(fs::exists(pwned)) << "the folder name ran as a command";
     EXPECT_TRUE(fs::exists(out + "/ellipses.json")) << r.log;
@@ -236,8 +236,8 @@ TEST(Reliability, FigureScriptsRunWithoutAShell) {
 
 TEST(Reliability, RenderWithoutATemporaryDirectory) {
   const std::string png = test::scratchPath("render.png");
-  const Run r = runCli({"model", "render", "arm2", "--out", png},
-                       [] { ::setenv("TMPDIR", "/nonexistent/sinew/tmp", 1); });
+  const CliRun r = runCli({"model", "render", "arm2", "--out", png},
+                          [] { ::setenv("TMPDIR", "/nonexistent/sinew/tmp", 1); });
   // drawn when matplotlib is there; otherwise a named reason, never an internal error
   EXPECT_NE(r.exitCode, 2) << r.log;
   EXPECT_EQ(r.log.find("internal error"), std::string::npos) << r.log;
@@ -255,7 +255,7 @@ TEST(Reliability, AFailedWriteExitsOneNamingTheFileAndLeavesNoTruncatedFile) {
   const std::string out = test::freshDir("full_disk");
   // RLIMIT_FSIZE: writes past 16 kB fail with EFBIG, as on a full disk (ENOSPC) and for root too;
   // activations.sto (201 rows of 6 muscles) is larger, the log is not
-  const Run r = runCli({"solve", "arm2_6m", trial, "--out", out, "--no-progress"}, [] {
+  const CliRun r = runCli({"solve", "arm2_6m", trial, "--out", out, "--no-progress"}, [] {
     ::signal(SIGXFSZ, SIG_IGN);
     struct rlimit limit {
       16 * 1024, 16 * 1024
@@ -274,7 +274,7 @@ TEST(Reliability, AFailedWriteExitsOneNamingTheFileAndLeavesNoTruncatedFile) {
         << "temporary left: " << e.path();
   // id writes torques.sto with writeSto: the same
   const std::string idOut = test::freshDir("full_disk_id");
-  const Run id = runCli({"id", "arm2_6m", trial, "--out", idOut}, [] {
+  const CliRun id = runCli({"id", "arm2_6m", trial, "--out", idOut}, [] {
     ::signal(SIGXFSZ, SIG_IGN);
     struct rlimit limit {
       4 * 1024, 4 * 1024
@@ -289,7 +289,7 @@ TEST(Reliability, AFailedWriteExitsOneNamingTheFileAndLeavesNoTruncatedFile) {
 void expectInterruptedCleanly(int sig, int expectedExit) {
   const std::string trial = arm2Trial("interrupt_" + std::to_string(sig), 60);
   const std::string out = test::freshDir("interrupt_" + std::to_string(sig));
-  const Run r =
+  const CliRun r =
       runCli({"solve", "arm2_6m", trial, "--out", out, "--solver", "ipopt", "--no-progress"}, {},
              [&](pid_t pid) {
                // wait until the solve has started (the temporary of activations.sto has rows)
@@ -339,7 +339,7 @@ TEST(Reliability, OneDegreesRuleForBareFilesAndManifests) {
     for (const std::string* text : {&withKey, &withoutKey}) {
       writeText(mot, *text);
       const std::string out = test::freshDir("units_out");
-      const Run r = runCli({"id", "arm2_6m", input, "--out", out});
+      const CliRun r = runCli({"id", "arm2_6m", input, "--out", out});
       ASSERT_EQ(r.exitCode, 0) << r.log;
       EXPECT_EQ(r.log.find("no inDegrees in the header: rotational columns read as degrees") ==
                     std::string::npos,
@@ -376,7 +376,7 @@ TEST(Reliability, SpikedSamplesAreRefusedOrFailTheirFrames) {
   // never Solved with a residual of millions of N·m
   spiked("2147483648");
   const std::string out = test::freshDir("spike31");
-  const Run r = runCli({"solve", "arm2_6m", trial, "--out", out, "--lowpass", "0"});
+  const CliRun r = runCli({"solve", "arm2_6m", trial, "--out", out, "--lowpass", "0"});
   const nlohmann::json s = test::readSummary(out);
   ASSERT_FALSE(s.is_null()) << r.log;
   EXPECT_EQ(r.exitCode, 3) << r.log;
@@ -436,9 +436,10 @@ TEST(Reliability, DuplicateStoColumnsAreRefused) {
 }
 
 TEST(Reliability, PoseSettingsTakeOnlyKnownUnits) {
-  const Run ok = runCli({"model", "moment-arms", "arm2", "--set", "elbow=90deg"});
+  const CliRun ok = runCli({"model", "moment-arms", "arm2", "--set", "elbow=90deg"});
   EXPECT_EQ(ok.exitCode, 0) << ok.log;
-  const Run rad = runCli({"model", "moment-arms", "arm2", "--set", "elbow=1.5707963267948966rad"});
+  const CliRun rad =
+      runCli({"model", "moment-arms", "arm2", "--set", "elbow=1.5707963267948966rad"});
   EXPECT_EQ(rad.exitCode, 0) << rad.log;
   EXPECT_EQ(ok.log, rad.log);  // 90 deg is pi/2 rad
   expectRefused(runCli({"model", "moment-arms", "arm2", "--set", "elbow=90dg"}),
@@ -463,10 +464,10 @@ TEST(Reliability, UnresolvablePathsAreNamedErrors) {
   fs::create_symlink(loop, loop);
   const std::string longName = "/tmp/" + std::string(5000, 'a');
   for (const std::string& p : {loop, longName}) {
-    const Run r = runCli({"solve", "arm2_6m", p, "--out", test::freshDir("paths")});
+    const CliRun r = runCli({"solve", "arm2_6m", p, "--out", test::freshDir("paths")});
     EXPECT_EQ(r.exitCode, 1) << r.log;
     EXPECT_EQ(r.log.find("internal error"), std::string::npos) << r.log;
-    const Run m = runCli({"model", "info", p});
+    const CliRun m = runCli({"model", "info", p});
     EXPECT_EQ(m.exitCode, 1) << m.log;
     EXPECT_EQ(m.log.find("internal error"), std::string::npos) << m.log;
   }

@@ -236,5 +236,25 @@ TEST(Sto, ConvertsOnlyRotationalColumnsToRadians) {
   EXPECT_EQ(convertDegreesToRadians(ts, isRotational), 0);  // already radians: nothing to do
 }
 
+// Regressions from tests/fuzz (issue 16). A table with labels and no rows reads as no samples; it
+// used to map a matrix over an empty vector's null data (undefined behaviour that UBSan reports
+// under scripts/test --sanitize and --fuzz).
+TEST(Sto, TableWithoutRowsReadsAsNoSamples) {
+  std::istringstream in("t\nversion=1\nendheader\ntime\ta\tb\n");
+  const TimeSeries ts = parseSto(in, "empty.sto");
+  EXPECT_EQ(ts.numSamples(), 0);
+  EXPECT_EQ(ts.data.cols(), 2);
+}
+
+// Reader checks of issue 16, each naming the file and line: labels repeated, header text that is
+// not UTF-8, and a sample beyond 1e15 in magnitude.
+TEST(Sto, RefusesRepeatedLabelsNonUtf8AndSpikes) {
+  expectContains(errorOf("t\nendheader\ntime\ta\ta\n0\t1\t2\n"),
+                 {"test.sto:3", "label 'a' appears twice"});
+  expectContains(errorOf("t\xE9\nendheader\ntime\ta\n0\t1\n"), {"test.sto:1", "not UTF-8"});
+  expectContains(errorOf("t\nendheader\ntime\ta\n0\t1\n1\t1e300\n"),
+                 {"test.sto:5", "column 'a'", "implausible"});
+}
+
 }  // namespace
 }  // namespace sinew
