@@ -253,6 +253,22 @@ TimeSeries modelCoordinates(TimeSeries raw, const Model& model, const std::strin
     const int c = model.findCoordinate(label);
     return c >= 0 && model.coordinates()[c].rotational;
   });
+  // a spike: 1000 rad is 159 turns and 1 km is far outside any capture volume; a sample beyond
+  // either is finite but differentiates into torques of 1e18 N·m
+  for (int col = 0; col < raw.numColumns(); ++col) {
+    const int c = model.findCoordinate(raw.labels[col]);
+    if (c < 0) continue;
+    const bool rotational = model.coordinates()[c].rotational;
+    const double bound = 1e3;  // rad or m
+    for (int i = 0; i < raw.numSamples(); ++i)
+      if (!(std::abs(raw.data(i, col)) <= bound)) {
+        std::ostringstream msg;
+        msg << file << ": column '" << raw.labels[col] << "' at time " << raw.time[i] << " s is "
+            << raw.data(i, col) << (rotational ? " rad" : " m") << ", beyond the plausible "
+            << bound << (rotational ? " rad (a spike?)" : " m (a spike?)");
+        throw InputError(msg.str());
+      }
+  }
   std::vector<std::string> missing, nearest;
   TimeSeries out;
   out.name = raw.name;

@@ -546,7 +546,8 @@ class ChunkSolver {
     out.torqueResidual = m_problem->calcTorqueResidual(x);
     out.unactuatedTorque = m_problem->calcUnactuatedTorque();
     const double residualTolerance =
-        m_options.residualTolerance + 1e-6 * out.tau.lpNorm<Eigen::Infinity>();
+        m_options.residualTolerance +
+        m_options.residualRelativeTolerance * out.tau.lpNorm<Eigen::Infinity>();
     if (!(out.torqueResidual <= residualTolerance) &&
         (out.status == Status::Solved || out.status == Status::SolvedAcceptable)) {
       std::ostringstream os;
@@ -622,8 +623,10 @@ StaticOptimizationTrialResult solveStaticOptimization(
   if (options.solver == "fast" && options.problem.activationExponent != 2.0)
     throw InputError("static optimisation: the fast solver needs activation exponent 2, got " +
                      std::to_string(options.problem.activationExponent) + " (use ipopt)");
-  if (!(options.residualTolerance > 0.0) || !std::isfinite(options.residualTolerance))
-    throw InputError("static optimisation: the residual tolerance must be finite and > 0");
+  if (!(options.residualTolerance > 0.0) || !std::isfinite(options.residualTolerance) ||
+      !(options.residualRelativeTolerance >= 0.0) ||
+      !std::isfinite(options.residualRelativeTolerance))
+    throw InputError("static optimisation: the residual tolerances must be finite, > 0 and >= 0");
   if (options.threads < 1)
     throw InputError("static optimisation: threads must be >= 1, got " +
                      std::to_string(options.threads));

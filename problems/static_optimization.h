@@ -246,10 +246,11 @@ struct StaticOptimizationRunOptions {
    * status is Infeasible and its activations are the phase 1's least-squares ones. */
   bool checkFeasibility = true;
   /** A frame the optimiser calls solved whose torque residual exceeds residualTolerance +
-   * 1e-6 max|τ| (N·m or N) is reported as Failed, with both numbers in its message: a solution
-   * that does not hold the torques is no solution (with a spiked sample BoxQp and Ipopt can stop
-   * "converged" millions of N·m off). 1e-2 is Ipopt's acceptable constraint violation. */
+   * residualRelativeTolerance max|τ| (N·m or N) is reported as Failed, with both numbers in its
+   * message: a solution that does not hold the torques is no solution. 1e-2 is Ipopt's
+   * acceptable constraint violation; 1e-6 relative leaves room for round-off on large τ. */
   double residualTolerance = 1e-2;
+  double residualRelativeTolerance = 1e-6;
   /** Called once per finished frame, in frame order (frames of later chunks are held until the
    * earlier ones are done), from whichever worker thread finishes it; calls never overlap. */
   std::function<void(int index, const StaticOptimizationFrameResult&)> onFrame;

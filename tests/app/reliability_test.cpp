@@ -8,7 +8,9 @@
 #include "capture/io/sto.h"
 #include "capture/synthetic.h"
 #include "capture/trial.h"
+#include "capture/trial_kinematics.h"
 #include "model/model_yaml.h"
+#include "problems/static_optimization.h"
 #include "problems/torque_experiment.h"
 
 #include "tests/support/cli.h"
@@ -336,7 +338,7 @@ TEST(Reliability, OneDegreesRuleForBareFilesAndManifests) {
   withoutKey.erase(at, std::string("inDegrees=yes\n").size());
   for (const std::string& input : {mot, trial}) {
     std::vector<TimeSeries> torques;
-    for (const std::string* text : {&withKey, &withoutKey}) {
+    for (const std::string* text : std::vector<const std::string*>{&withKey, &withoutKey}) {
       writeText(mot, *text);
       const std::string out = test::freshDir("units_out");
       const CliRun r = runCli({"id", "arm2_6m", input, "--out", out});
@@ -372,16 +374,36 @@ TEST(Reliability, SpikedSamplesAreRefusedOrFailTheirFrames) {
   const int line = spiked("1e300");
   expectRefused(runCli({"solve", "arm2_6m", trial, "--out", test::freshDir("spike300")}),
                 {mot + ":" + std::to_string(line), "column 'elbow'", "implausible"});
-  // 2^31 degrees is finite and below any generic bound: the frames it spoils are failed (exit 3),
-  // never Solved with a residual of millions of N·m
+  // 2^31 degrees is below the generic bound on samples but no coordinate: refused by time and
+  // column (it used to make torques of 3e18 N·m and residuals of 3e7, every frame "Solved")
   spiked("2147483648");
-  const std::string out = test::freshDir("spike31");
-  const CliRun r = runCli({"solve", "arm2_6m", trial, "--out", out, "--lowpass", "0"});
-  const nlohmann::json s = test::readSummary(out);
-  ASSERT_FALSE(s.is_null()) << r.log;
-  EXPECT_EQ(r.exitCode, 3) << r.log;
-  EXPECT_GT(s["status_counts"].value("Failed", 0), 0) << s["status_counts"].dump();
-  EXPECT_FALSE(s["failed_frames"].empty());
+  expectRefused(runCli({"solve", "arm2_6m", trial, "--out", test::freshDir("spike31")}),
+                {mot, "column 'elbow' at time 0.5 s", "beyond the plausible 1000 rad"});
+}
+
+TEST(Reliability, FramesBeyondTheResidualToleranceFail) {
+  // the driver with tolerances below the solver's round-off: every frame whose residual exceeds
+  // them is Failed with both numbers in its message, never Solved (with the default tolerances
+  // all are Solved)
+  const auto model = loadModel("arm2_6m");
+  const Trial trial = loadTrial(arm2Trial("residual"), *model);
+  std::vector<StaticOptimizationFrame> frames =
+      makeFrames(calcTrialKinematics(*model, trial, TrialKinematicsOptions{}));
+  frames.resize(40);
+  StaticOptimizationRunOptions run;
+  for (const StaticOptimizationFrameResult& f : solveStaticOptimization(*model, frames, run).frames)
+    EXPECT_EQ(f.status, Status::Solved) << f.message;
+  run.residualTolerance = 1e-300;
+  run.residualRelativeTolerance = 0.0;
+  int failed = 0;
+  for (const StaticOptimizationFrameResult& f :
+       solveStaticOptimization(*model, frames, run).frames) {
+    if (f.torqueResidual <= 1e-300) continue;
+    ++failed;
+    EXPECT_EQ(f.status, Status::Failed);
+    EXPECT_NE(f.message.find("exceeds the tolerance"), std::string::npos) << f.message;
+  }
+  EXPECT_GT(failed, 0) << "no frame above the tolerance: the check was not exercised";
 }
 
 // --- parsers ---------------------------------------------------------------------------------
