@@ -6,6 +6,7 @@
 #include <tinyxml2.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -76,7 +77,23 @@ tinyxml2::XMLElement* findTool(tinyxml2::XMLElement* root) {
   return nullptr;
 }
 
-/** CoordinateActuators of a force set file; other forces are named in warnings. */
+/** Three numbers of <name>, or fallback when absent. */
+Eigen::Vector3d vector3(const tinyxml2::XMLElement* parent, const char* name,
+                        const Eigen::Vector3d& fallback, const std::string& file) {
+  const std::string t = childText(parent, name);
+  if (t.empty()) return fallback;
+  std::istringstream in(t);
+  Eigen::Vector3d v;
+  std::string rest;
+  if (!(in >> v[0] >> v[1] >> v[2]) || (in >> rest) || !v.allFinite())
+    throw InputError(at(file, parent->FirstChildElement(name)) + ": <" + name +
+                     "> expects three numbers, got '" + t + "'");
+  return v;
+}
+
+/** The actuators of a force set file (CoordinateActuator, PointActuator, TorqueActuator, with
+ * OpenSim's defaults: direction x, axis z, torque_is_global true); other forces are named in
+ * warnings. */
 void readForceSet(const std::string& path, OpenSimSetup& s) {
   tinyxml2::XMLDocument doc;
   if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS)
@@ -95,32 +112,56 @@ void readForceSet(const std::string& path, OpenSimSetup& s) {
        e = e->NextSiblingElement()) {
     const std::string kind = e->Name();
     const std::string name = e->Attribute("name") ? e->Attribute("name") : "";
-    if (kind != "CoordinateActuator") {
-      s.warnings.push_back(at(path, e) + ": " + kind + " '" + name +
-                           "' in a force set file is not supported (only CoordinateActuator); "
-                           "ignored");
+    const std::string what = at(path, e) + ": " + kind + " '" + name + "'";
+    if (kind != "CoordinateActuator" && kind != "PointActuator" && kind != "TorqueActuator") {
+      s.warnings.push_back(what +
+                           " in a force set file is not supported (only CoordinateActuator, "
+                           "PointActuator and TorqueActuator); ignored");
       continue;
     }
     // OpenSim 3.x switches a force off with isDisabled, 4.x with appliesForce
     if (childText(e, "isDisabled") == "true" || childText(e, "appliesForce") == "false") {
-      s.warnings.push_back(at(path, e) + ": CoordinateActuator '" + name +
-                           "' is disabled: not a reserve");
+      s.warnings.push_back(what + " is disabled: not an actuator of the problem");
       continue;
     }
     SetupActuator a;
+    a.type = kind;
     a.name = name;
-    a.coordinate = childText(e, "coordinate");
-    if (a.coordinate.empty())
-      throw InputError(at(path, e) + ": CoordinateActuator '" + name + "' has no <coordinate>");
-    a.optimalForce = number(e, "optimal_force", 1.0, path);
-    if (!(a.optimalForce > 0.0))
-      throw InputError(at(path, e) + ": CoordinateActuator '" + name +
-                       "': optimal_force must be > 0");
+    a.where = at(path, e);
+    auto text = [&](std::initializer_list<const char*> keys) {
+      for (const char* k : keys)
+        if (std::string t = childText(e, k); !t.empty()) return t;
+      return std::string();
+    };
+    if (kind == "CoordinateActuator") {
+      a.coordinate = text({"coordinate", "socket_coordinate"});
+      if (a.coordinate.empty()) throw InputError(what + " has no <coordinate>");
+    } else if (kind == "PointActuator") {
+      a.body = text({"body", "socket_body"});
+      if (a.body.empty()) throw InputError(what + " has no <body>");
+      a.point = vector3(e, "point", Eigen::Vector3d::Zero(), path);
+      a.pointIsGlobal = flag(e, "point_is_global", false, path);
+      a.direction = vector3(e, "direction", Eigen::Vector3d::UnitX(), path);
+      a.globalDirection = flag(e, "force_is_global", false, path);
+    } else {
+      a.body = text({"bodyA", "socket_bodyA"});
+      a.bodyB = text({"bodyB", "socket_bodyB"});
+      if (a.body.empty()) throw InputError(what + " has no <bodyA>");
+      a.direction = vector3(e, "axis", Eigen::Vector3d::UnitZ(), path);
+      a.globalDirection = flag(e, "torque_is_global", true, path);
+    }
+    if (kind != "CoordinateActuator" && !(a.direction.norm() > 0.0))
+      throw InputError(what + ": its direction is zero");
+    // a 3.x file's <defaults> object states the class's values for every object of it
+    const tinyxml2::XMLElement* defaults = set->FirstChildElement("defaults");
+    const tinyxml2::XMLElement* d = defaults ? defaults->FirstChildElement(kind.c_str()) : nullptr;
+    const double defaultForce = d ? number(d, "optimal_force", 1.0, path) : 1.0;
+    a.optimalForce = number(e, "optimal_force", defaultForce, path);
+    if (!(a.optimalForce > 0.0)) throw InputError(what + ": optimal_force must be > 0");
     a.minControl = number(e, "min_control", a.minControl, path);
     a.maxControl = number(e, "max_control", a.maxControl, path);
     if (!(a.minControl <= a.maxControl))
-      throw InputError(at(path, e) + ": CoordinateActuator '" + name +
-                       "': min_control is above max_control");
+      throw InputError(what + ": min_control is above max_control");
     s.actuators.push_back(a);
   }
 }
@@ -203,7 +244,11 @@ OpenSimSetup parseOpenSimSetup(const std::string& xml, const std::string& file) 
       continue;
     }
     s.analysis = kind;
-    if (number(a, "step_interval", 1.0, file) != 1.0) warn("step_interval other than 1");
+    const double step = number(a, "step_interval", 1.0, file);
+    if (!(step >= 1.0) || step != std::floor(step) || step > 1e6)
+      throw InputError(at(file, a) + ": <step_interval> must be a whole number >= 1, got " +
+                       std::to_string(step));
+    s.stepInterval = static_cast<int>(step);
     if (!flag(a, "use_model_force_set", true, file))
       warn("use_model_force_set false (sinew uses the model's muscles)");
     if (kind == "StaticOptimization") {
@@ -268,6 +313,7 @@ OsimMuscleCurves openSimMuscleCurves(const Model& model, const std::string& musc
         if (fv.concentricSlopeAtVmax < 0.1 || fv.eccentricSlopeAtVmax < 0.1)
           fv.concentricSlopeAtVmax = fv.eccentricSlopeAtVmax = 0.1;
       }
+      c.normalizedLengthPennation = true;  // as OpenSim 4.x's static optimisation (muscle_force.h)
       try {
         c.millard = std::make_shared<const MillardCurves>(fl, fv);
       } catch (const InputError& err) {

@@ -2,7 +2,8 @@
 // An AnalyzeTool with a StaticOptimization (or InverseDynamics) analysis, or an
 // InverseDynamicsTool: model file, coordinates file, external loads file, time range, coordinate
 // low-pass cut-off, activation exponent, use_muscle_physiology, and extra force set files whose
-// CoordinateActuators are reserves (coordinate, optimal_force). Paths are resolved against the
+// CoordinateActuators are reserves (coordinate, optimal_force) and whose PointActuators and
+// TorqueActuators are residuals (OpenSim's FX..MZ), with OpenSim's defaults. Paths are resolved against the
 // setup file's folder. Settings that change OpenSim's result but that sinew does not honour are
 // named in `warnings`; malformed XML or a missing model or coordinates file is an InputError.
 // Not here: running the tools (solve_command.cpp, id_command.cpp).
@@ -17,10 +18,18 @@
 
 namespace sinew::app {
 
-/** A CoordinateActuator from a setup's force set files. */
+/** An actuator from a setup's force set files: a CoordinateActuator (coordinate), or a
+ * PointActuator or TorqueActuator (bodies by name, resolved against the model when it is run:
+ * solve_command.cpp builds BodyActuators from them). */
 struct SetupActuator {
+  std::string type = "CoordinateActuator";  ///< or "PointActuator", "TorqueActuator"
   std::string name;
+  std::string where;  ///< file:line
   std::string coordinate;
+  std::string body, bodyB;  ///< PointActuator body; TorqueActuator bodyA and bodyB (may be empty)
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  ///< direction or axis (not normalised)
+  bool pointIsGlobal = false, globalDirection = false;
   double optimalForce = 1.0;                                     ///< N·m or N per unit control
   double minControl = -std::numeric_limits<double>::infinity();  ///< min_control
   double maxControl = std::numeric_limits<double>::infinity();   ///< max_control
@@ -35,6 +44,7 @@ struct OpenSimSetup {
   double endTime = std::numeric_limits<double>::infinity();
   double lowpassHz = -1.0;  ///< OpenSim's convention: negative means no filter
   double activationExponent = 2.0;
+  int stepInterval = 1;  ///< the analysis's step_interval: every this many frames, the first kept
   bool useMusclePhysiology = true;
   std::vector<SetupActuator> actuators;  ///< from force_set_files
   std::vector<std::string> warnings;     ///< settings sinew does not honour, by name

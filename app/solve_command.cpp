@@ -32,6 +32,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <set>
 
 namespace sinew::app {
 
@@ -86,13 +87,42 @@ std::vector<SetupActuator> applyOpenSimSetup(SolveCommandOptions& o) {
                      "StaticOptimization analysis, this setup has " +
                      s.analysis + " (use sinew id --opensim-setup)");
   for (const std::string& w : s.warnings) std::cerr << "warning: " << w << "\n";
+  if (o.given.count("--formulation") && o.formulation != "opensim")
+    throw InputError("--formulation " + o.formulation + " contradicts --opensim-setup " +
+                     o.opensimSetup + ", which runs OpenSim's formulation");
+  for (const char* file : {"MODEL", "TRIAL", "--external-loads"})
+    if (o.given.count(file))
+      throw InputError(std::string(file) + " goes in place of --opensim-setup, not with it (" +
+                       o.opensimSetup + " names its own)");
+  // a command-line value the setup also states wins, said in a notice
+  auto keep = [&](const char* option, const std::string& ours, const std::string& setup,
+                  const char* property) {
+    if (!o.given.count(option) || ours == setup) return false;
+    std::cerr << "notice: " << option << " " << ours << " overrides the setup's " << property << " "
+              << setup << "\n";
+    return true;
+  };
+  auto str = [](double v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
+  };
   o.model = s.modelFile;
   o.trial = s.coordinatesFile;
   o.externalLoads = s.externalLoadsFile;
-  o.lowpass = std::max(0.0, s.lowpassHz);
-  o.cost = s.activationExponent;
-  o.musclePhysiology = s.useMusclePhysiology ? "on" : "off";
+  if (!keep("--lowpass", str(o.lowpass), str(s.lowpassHz),
+            "lowpass_cutoff_frequency_for_coordinates"))
+    o.lowpass = std::max(0.0, s.lowpassHz);
+  if (!keep("--cost", str(o.cost), str(s.activationExponent), "activation_exponent"))
+    o.cost = s.activationExponent;
+  if (!keep("--muscle-physiology", o.musclePhysiology, s.useMusclePhysiology ? "on" : "off",
+            "use_muscle_physiology"))
+    o.musclePhysiology = s.useMusclePhysiology ? "on" : "off";
   o.formulation = "opensim";
+  o.stepInterval = s.stepInterval;
+  if (!o.timeRange.empty() && std::isfinite(s.startTime) && std::isfinite(s.endTime))
+    std::cerr << "notice: --time " << o.timeRange << " overrides the setup's time range "
+              << s.startTime << "," << s.endTime << "\n";
   if (o.timeRange.empty() && std::isfinite(s.startTime) && std::isfinite(s.endTime)) {
     std::ostringstream range;
     range.precision(17);
@@ -100,6 +130,33 @@ std::vector<SetupActuator> applyOpenSimSetup(SolveCommandOptions& o) {
     o.timeRange = range.str();
   }
   return s.actuators;
+}
+
+/** A setup's PointActuator or TorqueActuator on the model's bodies. */
+BodyActuator bodyActuatorOf(const SetupActuator& s, const Model& model) {
+  auto segment = [&](const std::string& path) {
+    // a 4.x socket path (/bodyset/pelvis) or a body name; ground takes forces without moving
+    const std::string name = path.substr(path.find_last_of('/') + 1);
+    if (name == "ground" || name.empty()) return -1;
+    const int k = model.findSegment(name);
+    if (k < 0)
+      throw InputError(s.where + ": " + s.type + " '" + s.name + "': body '" + path +
+                       "' is not in model '" + model.name() + "'");
+    return k;
+  };
+  BodyActuator a;
+  a.name = s.name;
+  a.type = s.type == "PointActuator" ? BodyActuator::Type::Point : BodyActuator::Type::Torque;
+  a.segment = segment(s.body);
+  a.segmentB = s.bodyB.empty() ? -1 : segment(s.bodyB);
+  a.point = s.point;
+  a.direction = s.direction.normalized();
+  a.pointIsGlobal = s.pointIsGlobal;
+  a.globalDirection = s.globalDirection;
+  a.optimalForce = s.optimalForce;
+  a.minControl = s.minControl;
+  a.maxControl = s.maxControl;
+  return a;
 }
 
 /** --formulation opensim: OpenSim's muscle force, no passive force, its reserves only. */
@@ -119,6 +176,15 @@ void applyOpenSimFormulation(const SolveCommandOptions& o, const Model& model,
   if (p.muscleModel == MuscleModel::OpenSim && osim) {
     OsimMuscleCurves c = openSimMuscleCurves(model, o.muscleClass);
     for (const std::string& w : c.warnings) std::cerr << "warning: " << w << "\n";
+    bool pennate = false;
+    for (int i = 0; i < model.nm(); ++i)
+      pennate = pennate ||
+                (c.curves[i].normalizedLengthPennation && model.muscles().pennationAngle[i] > 0.0);
+    if (pennate)
+      std::cerr << "notice: --formulation opensim takes each Millard2012EquilibriumMuscle's "
+                   "pennation from its normalised fibre length, as OpenSim 4.x's static "
+                   "optimisation does (cos(pennation) about 1); the sinew formulation keeps the "
+                   "true pennation\n";
     p.opensimCurves = std::move(c.curves);
   }
   // reserves: the model's and the setup's CoordinateActuators, each with cost c^2 and its control
@@ -145,7 +211,23 @@ void applyOpenSimFormulation(const SolveCommandOptions& o, const Model& model,
   };
   for (const CoordinateActuator& a : model.actuators())
     if (a.coordinate >= 0) add(a.name, a.coordinate, a.optimalForce, a.minControl, a.maxControl);
+  p.bodyActuators = model.bodyActuators();
+  // a setup actuator named as one of the model's forces is not added again: OpenSim's force set
+  // keeps the model's object of that name
+  std::set<std::string> taken(model.muscles().names.begin(), model.muscles().names.end());
+  for (const CoordinateActuator& a : model.actuators()) taken.insert(a.name);
+  for (const BodyActuator& a : model.bodyActuators()) taken.insert(a.name);
   for (const SetupActuator& a : actuators) {
+    if (!taken.insert(a.name).second) {
+      std::cerr << "warning: " << a.where << ": " << a.type << " '" << a.name
+                << "' has the name of a force already in the model or an earlier force set; "
+                   "skipped, as OpenSim keeps the first\n";
+      continue;
+    }
+    if (a.type != "CoordinateActuator") {
+      p.bodyActuators.push_back(bodyActuatorOf(a, model));
+      continue;
+    }
     const int j = model.findCoordinate(a.coordinate);
     if (j < 0)
       throw InputError("CoordinateActuator '" + a.name + "': coordinate '" + a.coordinate +
@@ -212,6 +294,13 @@ int runSolve(SolveCommandOptions o) {
             : calcCalibratedEmgTargets(trial, *model, kin.time, calibration, run.problem.emgMask);
     for (int f = 0; f < nf; ++f) frames[f].emgTarget = targets.row(f).transpose();
   }
+  if (o.stepInterval > 1) {
+    // OpenSim's analyses act on every step_interval-th step, the first included
+    std::vector<StaticOptimizationFrame> kept;
+    for (size_t f = 0; f < frames.size(); f += static_cast<size_t>(o.stepInterval))
+      kept.push_back(std::move(frames[f]));
+    frames = std::move(kept);
+  }
 
   // the reserves' columns, from the problem's structure at the first frame
   std::vector<int> reserveCoordinates;
@@ -228,6 +317,8 @@ int runSolve(SolveCommandOptions o) {
   std::vector<std::string> reserveLabels, torqueLabels;
   for (int j : reserveCoordinates)
     reserveLabels.push_back((isRoot(j) ? "residual_" : "reserve_") + model->coordinates()[j].name);
+  // actuators on bodies after them, by their own names as OpenSim's force files have them
+  for (const BodyActuator& a : run.problem.bodyActuators) reserveLabels.push_back(a.name);
   for (const Coordinate& c : model->coordinates())
     torqueLabels.push_back(c.name + (c.rotational ? "_moment" : "_force"));
 
@@ -236,11 +327,14 @@ int runSolve(SolveCommandOptions o) {
   StoStream forces(o.out + "/forces.sto", "forces", model->muscles().names);
   StoStream reserves(o.out + "/reserves.sto", "reserves", reserveLabels);
   StoStream torques(o.out + "/torques.sto", "inverse_dynamics", torqueLabels);
-  ProgressBar progress(nf, "solve", !o.noProgress && ProgressBar::stderrIsTerminal(), std::cerr);
+  ProgressBar progress(static_cast<int>(frames.size()), "solve",
+                       !o.noProgress && ProgressBar::stderrIsTerminal(), std::cerr);
   run.onFrame = [&](int index, const StaticOptimizationFrameResult& r) {
     activations.append(r.time, r.activations);
     forces.append(r.time, r.forces);
-    reserves.append(r.time, r.reserves);
+    Eigen::VectorXd controls(r.reserves.size() + r.bodyActuators.size());
+    controls << r.reserves, r.bodyActuators;
+    reserves.append(r.time, controls);
     torques.append(r.time, r.tau);
     progress.update(index + 1);
   };
@@ -291,8 +385,8 @@ int runSolve(SolveCommandOptions o) {
   s["model"] = model->name();
   s["trial"] = trial.name;
   s["trial_source"] = trial.source;
-  s["frames"] = nf;
-  s["time_range_s"] = {kin.time[0], kin.time[nf - 1]};
+  s["frames"] = frames.size();
+  s["time_range_s"] = {frames.front().time, frames.back().time};
   s["solver"] = result.solver;
   s["cost_exponent"] = o.cost;
   s["weighting"] = o.weighting;
@@ -314,7 +408,8 @@ int runSolve(SolveCommandOptions o) {
   s["iterations_median"] = median(iterations);
   s["time_per_frame_ms_median"] = median(frameMs);
   s["solve_seconds"] = solveSeconds;
-  s["frames_per_second"] = solveSeconds > 0 ? nf / solveSeconds : 0.0;
+  s["frames_per_second"] =
+      solveSeconds > 0 ? static_cast<double>(frames.size()) / solveSeconds : 0.0;
   s["max_torque_residual_Nm"] = maxResidual;
   s["max_unactuated_torque_Nm"] = maxUnactuated;
   s["unactuated_coordinates"] = unactuated;
@@ -353,10 +448,11 @@ int runSolve(SolveCommandOptions o) {
   s["failed_frames"] = failed;
   std::ofstream(o.out + "/summary.json") << s.dump(2) << "\n";
 
-  std::cout << "solved " << nf << " frames of trial '" << trial.name << "' on model '"
+  std::cout << "solved " << frames.size() << " frames of trial '" << trial.name << "' on model '"
             << model->name() << "' with " << result.solver << " (" << o.threads << " thread"
             << (o.threads > 1 ? "s" : "") << "): " << std::setprecision(3) << median(frameMs)
-            << " ms per frame (median), " << nf / std::max(solveSeconds, 1e-9) << " frames/s\n"
+            << " ms per frame (median), "
+            << static_cast<double>(frames.size()) / std::max(solveSeconds, 1e-9) << " frames/s\n"
             << "  max torque residual " << maxResidual << " N·m; root residuals up to " << rootForce
             << " N and " << rootMoment << " N·m\n";
   // coordinates nothing acts on have no row: their torques are left unmatched, which the residual
@@ -437,7 +533,11 @@ void registerSolveCommands(CLI::App& app) {
   cmd->add_option("--calibration", o->calibration,
                   "calibration.json of `sinew calibrate`: its force scales, and with --emg-weight "
                   "its EMG gains and activation dynamics");
-  addRunner(cmd, [o] { return runSolve(*o); });
+  addRunner(cmd, [o, cmd] {
+    for (const CLI::Option* option : cmd->get_options())
+      if (option->count() > 0) o->given.insert(option->get_name());
+    return runSolve(*o);
+  });
 }
 
 }  // namespace sinew::app

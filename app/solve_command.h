@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <set>
 #include <string>
 
 namespace sinew::app {
@@ -32,6 +33,10 @@ struct SolveCommandOptions {
   std::string muscleClass;  ///< --muscle-class: read every .osim muscle as this OpenSim class
   double emgWeight = 0.0;
   std::string calibration;  ///< a `sinew calibrate` calibration.json: force scales, EMG gains
+  /** Options given on the command line ("--cost", ...): with --opensim-setup they override the
+   * setup's value with a notice (or, for --formulation sinew, are an error), never ignored. */
+  std::set<std::string> given;
+  int stepInterval = 1;  ///< solve every this many frames (an OpenSim setup's step_interval)
 };
 
 /** The per-frame problem and solver from the options (InputError on bad values). */

@@ -4,12 +4,15 @@
 #include "capture/io/sto.h"
 #include "capture/io/text_fields.h"
 #include "capture/signal/butterworth.h"
+#include "model/coupling.h"
 #include "model/errors.h"
+#include "model/simbody_guard.h"
 
 #include <tinyxml2.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -48,6 +51,12 @@ const tinyxml2::XMLElement* findDeep(const tinyxml2::XMLElement* e, const char* 
 TimeSeries loadBareCoordinates(const std::string& file, const Model& model,
                                std::vector<std::string>* warnings) {
   TimeSeries raw = readSto(file);
+  for (auto h = raw.header.begin(); h != raw.header.end(); ++h)
+    if (h->first == kDroppedRowKey) {
+      if (warnings) warnings->push_back(h->second);
+      raw.header.erase(h);
+      break;
+    }
   if (!raw.findHeader("inDegrees")) {
     // OpenSim's IK writes old SIMM headers without the key; its tools read those as degrees
     raw.inDegrees = true;
@@ -166,17 +175,55 @@ Trial loadOpenSimTrial(const std::string& dataPath, const std::string& externalL
   return t;
 }
 
-Eigen::VectorXd calcOpenSimLowpass(const Eigen::VectorXd& x, double fs, double fc) {
+namespace {
+
+/** x padded by n/2 samples at each end by odd reflection (OpenSim's Storage::pad): the times
+ * reflect about the end times as the values about the end values. */
+Eigen::VectorXd padOpenSim(const Eigen::VectorXd& x) {
   const Eigen::Index n = x.size(), pad = n / 2;
-  SINEW_ASSERT(n >= 4);
   Eigen::VectorXd padded(n + 2 * pad);
   for (Eigen::Index k = 0; k < pad; ++k) {
     padded[k] = 2 * x[0] - x[pad - k];
     padded[n + pad + k] = 2 * x[n - 1] - x[n - 2 - k];
   }
   padded.segment(pad, n) = x;
-  const Eigen::VectorXd y = filtfilt(butterworthLowpass(3, fs, fc), padded, 0);
-  return y.segment(pad, n);
+  return padded;
+}
+
+/** OpenSim's coordinate filter on the padded column (its lowpassIIR: filtfilt of a 3rd-order
+ * Butterworth), padding kept. */
+Eigen::VectorXd lowpassPadded(const Eigen::VectorXd& x, double fs, double fc) {
+  SINEW_ASSERT(x.size() >= 4);
+  return filtfilt(butterworthLowpass(3, fs, fc), padOpenSim(x), 0);
+}
+
+/** OpenSim's tools differentiate the coordinates through GCVSplineSet(5, ...): Woltring's GCVSPL
+ * natural quintic spline with zero error variance, i.e. interpolating, through every sample of
+ * the (padded, filtered) storage. Simbody carries the same GCVSPL (SimTK::SplineFitter). Value,
+ * first and second derivative at `at`. */
+void quinticSplineAt(const Eigen::VectorXd& t, const Eigen::VectorXd& y, const Eigen::VectorXd& at,
+                     Eigen::Ref<Eigen::VectorXd> value, Eigen::Ref<Eigen::VectorXd> first,
+                     Eigen::Ref<Eigen::VectorXd> second) {
+  const int n = static_cast<int>(t.size());
+  SimTK::Vector x(n), v(n);
+  for (int k = 0; k < n; ++k) {
+    x[k] = t[k];
+    v[k] = y[k];
+  }
+  SimTK::SplineFitter<SimTK::Real> fit =
+      SimTK::SplineFitter<SimTK::Real>::fitFromErrorVariance(5, x, v, 0.0);
+  const SimTK::Spline_<SimTK::Real>& spline = fit.getSpline();
+  for (Eigen::Index k = 0; k < at.size(); ++k) {
+    value[k] = spline.calcValue(at[k]);
+    first[k] = spline.calcDerivative(1, at[k]);
+    second[k] = spline.calcDerivative(2, at[k]);
+  }
+}
+
+}  // namespace
+
+Eigen::VectorXd calcOpenSimLowpass(const Eigen::VectorXd& x, double fs, double fc) {
+  return lowpassPadded(x, fs, fc).segment(x.size() / 2, x.size());
 }
 
 TrialKinematics calcOpenSimTrialKinematics(const Model& model, const Trial& trial,
@@ -195,26 +242,80 @@ TrialKinematics calcOpenSimTrialKinematics(const Model& model, const Trial& tria
     filtered.markers = MarkerSeries();
   }
   TrialKinematicsOptions o = options;
+  std::vector<std::string> resampleWarnings;
+  Eigen::VectorXd splineTime;
+  Eigen::MatrixXd splineData;
   if (options.lowpassHz > 0.0) {
+    const Eigen::Index ns = filtered.coordinates.time.size();
+    const double mean = (filtered.coordinates.time[ns - 1] - filtered.coordinates.time[0]) /
+                        static_cast<double>(ns - 1);
+    const Eigen::VectorXd dt =
+        filtered.coordinates.time.tail(ns - 1) - filtered.coordinates.time.head(ns - 1);
+    if ((dt.array() - mean).abs().maxCoeff() > 0.01 * mean) {
+      // uneven steps (an IK file with samples microseconds apart at an event): the filter and
+      // the splines need a uniform grid, so the angles are resampled linearly onto one at the
+      // mean step, the frames then at its times (OpenSim resamples at the smallest step,
+      // where its spline accelerations blow up between the near-duplicates)
+      std::ostringstream w;
+      w.precision(9);
+      w << trial.source << ": samples are not evenly spaced (steps " << dt.minCoeff() << " to "
+        << dt.maxCoeff() << " s";
+      int named = 0;
+      for (Eigen::Index k = 0; k < dt.size(); ++k)
+        if (std::abs(dt[k] - mean) > 0.01 * mean && named++ < 8)
+          w << (named == 1 ? ", at t = " : ", ") << filtered.coordinates.time[k];
+      w << "); resampled at the mean step " << mean << " s before filtering";
+      resampleWarnings.push_back(w.str());
+      Eigen::VectorXd grid(ns);
+      for (Eigen::Index k = 0; k < ns; ++k)
+        grid[k] = filtered.coordinates.time[0] + mean * static_cast<double>(k);
+      grid[ns - 1] = filtered.coordinates.time[ns - 1];
+      filtered.coordinates = resampleLinear(filtered.coordinates, grid);
+    }
     const TimeSeries& c = filtered.coordinates;
-    const Eigen::Index ns = c.time.size();
-    const double mean = (c.time[ns - 1] - c.time[0]) / static_cast<double>(ns - 1);
-    const Eigen::VectorXd dt = c.time.tail(ns - 1) - c.time.head(ns - 1);
-    if ((dt.array() - mean).abs().maxCoeff() > 0.01 * mean)
-      throw InputError(trial.source +
-                       ": samples are not evenly spaced, so they cannot be "
-                       "low-pass filtered; use --lowpass 0 or resample");
     if (!(options.lowpassHz < 0.5 / mean))
       throw InputError(trial.source + ": --lowpass " + std::to_string(options.lowpassHz) +
                        " Hz is not below half the sampling rate");
+    if (ns < 4) throw InputError(trial.source + ": fewer than 4 samples cannot be filtered");
+    splineTime = padOpenSim(c.time);
+    splineData.resize(splineTime.size(), model.nq());
     for (int j = 0; j < model.nq(); ++j) {
-      if (model.coordinates()[j].locked) continue;
-      filtered.coordinates.data.col(j) =
-          calcOpenSimLowpass(c.data.col(j), 1.0 / mean, options.lowpassHz);
+      splineData.col(j) = model.coordinates()[j].locked
+                              ? padOpenSim(c.data.col(j))
+                              : lowpassPadded(c.data.col(j), 1.0 / mean, options.lowpassHz);
+      filtered.coordinates.data.col(j) = splineData.col(j).segment(ns / 2, ns);
     }
+  } else {
+    splineTime = filtered.coordinates.time;
+    splineData = filtered.coordinates.data;
   }
   o.lowpassHz = 0.0;  // filtered already
   TrialKinematics out = calcTrialKinematics(model, filtered, o);
+  // q, q̇, q̈ of OpenSim's quintic splines through the padded samples, in place of sinew's cubic
+  // ones through the unpadded (they differ most near the ends, where OpenSim's have the padding
+  // to lean on); accelerometer-fused accelerations and dependent coordinates are left to it
+  if (out.udotSource == "spline" && splineTime.size() >= 6) {
+    for (int j = 0; j < model.nq(); ++j) {
+      if (model.coordinates()[j].locked || model.isDependent(j)) continue;
+      Eigen::VectorXd q(out.time.size()), u(out.time.size()), udot(out.time.size());
+      quinticSplineAt(splineTime, splineData.col(j), out.time, q, u, udot);
+      out.q.col(j) = q;
+      out.u.col(j) = u;
+      out.udot.col(j) = udot;
+    }
+    if (!model.couplings().empty()) {
+      for (Eigen::Index f = 0; f < out.time.size(); ++f) {
+        Eigen::VectorXd q = out.q.row(f).transpose(), u = out.u.row(f).transpose();
+        Eigen::VectorXd udot = out.udot.row(f).transpose();
+        applyCouplings(model, q, u);
+        applyCouplingAccelerations(model, q, u, udot);
+        out.q.row(f) = q.transpose();
+        out.u.row(f) = u.transpose();
+        out.udot.row(f) = udot.transpose();
+      }
+    }
+  }
+  out.warnings.insert(out.warnings.begin(), resampleWarnings.begin(), resampleWarnings.end());
   if (!trial.hasCoordinates()) {
     out.qSource = "markers (inverse kinematics)";
     out.worstIkRmsError = ikRms;

@@ -32,14 +32,11 @@ T* data(SimTK::Vector_<T>& v) {
   return v.size() ? &v[0] : nullptr;
 }
 
-/** Applied body forces (gravity, external loads) and mobility forces (damping, extra). */
-void appliedForces(const Model& model, const Workspace& ws, const std::vector<ExternalLoad>& loads,
-                   SimTK::Vector_<SimTK::SpatialVec>& bodyForces, SimTK::Vector& mobilityForces) {
-  const SimTK::SimbodyMatterSubsystem& matter = model.matter();
-  bodyForces.resize(matter.getNumBodies());
-  bodyForces.setToZero();
+/** Adds the loads to the body forces (one per Simbody body, moments about the origin of the body
+ * carrying each segment); a load on a segment welded to ground does no work and is dropped. */
+void addLoads(const Model& model, const Workspace& ws, const std::vector<ExternalLoad>& loads,
+              SimTK::Vector_<SimTK::SpatialVec>& bodyForces) {
   SimTK::SpatialVec* F_B = data(bodyForces);
-  // Simbody takes a body's force as a moment about the origin of the body carrying the segment
   auto apply = [&](int segment, const Eigen::Vector3d& point, const Eigen::Vector3d& force,
                    const Eigen::Vector3d& torque) {
     const int c = model.carrier(segment);
@@ -48,11 +45,6 @@ void appliedForces(const Model& model, const Workspace& ws, const std::vector<Ex
     F_B[model.mobod(segment).getMobilizedBodyIndex()] +=
         SimTK::SpatialVec(toSim(Eigen::Vector3d(r.cross(force) + torque)), toSim(force));
   };
-  for (size_t b = 0; b < model.segments().size(); ++b) {
-    const Segment& seg = model.segments()[b];
-    const Eigen::Vector3d com_G = ws.R_GB[b] * seg.com + ws.p_GB[b];
-    apply(static_cast<int>(b), com_G, seg.mass * model.gravity(), Eigen::Vector3d::Zero());
-  }
   const int ns = static_cast<int>(model.segments().size());
   for (const ExternalLoad& load : loads) {
     if (load.segment < 0 || load.segment >= ns || load.forceFrame < -1 || load.forceFrame >= ns ||
@@ -70,6 +62,26 @@ void appliedForces(const Model& model, const Workspace& ws, const std::vector<Ex
     if (load.pointFrame >= 0) point = ws.R_GB[load.pointFrame] * point + ws.p_GB[load.pointFrame];
     apply(load.segment, point, force, torque);
   }
+}
+
+/** Applied body forces (gravity, external loads) and mobility forces (damping, extra). */
+void appliedForces(const Model& model, const Workspace& ws, const std::vector<ExternalLoad>& loads,
+                   SimTK::Vector_<SimTK::SpatialVec>& bodyForces, SimTK::Vector& mobilityForces) {
+  const SimTK::SimbodyMatterSubsystem& matter = model.matter();
+  bodyForces.resize(matter.getNumBodies());
+  bodyForces.setToZero();
+  std::vector<ExternalLoad> gravity;
+  gravity.reserve(model.segments().size() + loads.size());
+  for (size_t b = 0; b < model.segments().size(); ++b) {
+    const Segment& seg = model.segments()[b];
+    ExternalLoad w;
+    w.segment = static_cast<int>(b);
+    w.force = seg.mass * model.gravity();
+    w.point = ws.R_GB[b] * seg.com + ws.p_GB[b];
+    gravity.push_back(w);
+  }
+  addLoads(model, ws, gravity, bodyForces);
+  addLoads(model, ws, loads, bodyForces);
   mobilityForces.resize(model.nu());
   double* mobility = data(mobilityForces);
   // joint damping and passive joint springs (e.g. intervertebral discs and ligaments)
@@ -100,6 +112,19 @@ Eigen::VectorXd calcInverseDynamics(const Model& model, const Workspace& ws,
   const double* residual = data(s.residual);
   Eigen::VectorXd tau(model.nu());
   for (int j = 0; j < model.nu(); ++j) tau[j] = residual[j];
+  return tau;
+}
+
+Eigen::VectorXd calcLoadGeneralizedForces(const Model& model, const Workspace& ws,
+                                          const std::vector<ExternalLoad>& loads) {
+  Workspace::DynamicsScratch& s = scratch(ws);
+  s.bodyForces.resize(model.matter().getNumBodies());
+  s.bodyForces.setToZero();
+  addLoads(model, ws, loads, s.bodyForces);
+  model.matter().multiplyBySystemJacobianTranspose(*ws.state, s.bodyForces, s.residual);
+  Eigen::VectorXd tau(model.nu());
+  const double* f = data(s.residual);
+  for (int j = 0; j < model.nu(); ++j) tau[j] = f[j];
   return tau;
 }
 

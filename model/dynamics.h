@@ -33,6 +33,12 @@ Eigen::VectorXd calcInverseDynamics(const Model& model, const Workspace& ws,
                                     const Eigen::VectorXd& udot,
                                     const std::vector<ExternalLoad>& loads = {});
 
+/** The generalised forces Σ J_Pᵀ F (nu, full coordinates) that the loads do work through at the
+ * Workspace's pose: what they add to the right-hand side of the equations of motion (actuators'
+ * columns, model/actuators.h). Reduce with reduceGeneralizedForces for the independent ones. */
+Eigen::VectorXd calcLoadGeneralizedForces(const Model& model, const Workspace& ws,
+                                          const std::vector<ExternalLoad>& loads);
+
 /** Forward dynamics: udot (nu) from generalised forces tau (nu) applied at the coordinates.
  * Realizes the Workspace's State to Dynamics (articulated-body inertias). With couplings, the
  * independent accelerations solve Jᵀ M J u̇ = Jᵀ (τ − bias) (model/coupling.h) and the dependent

@@ -7,8 +7,10 @@
 #include "model/simbody_convert.h"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <numeric>
 #include <set>
@@ -438,6 +440,21 @@ Model::Model(ModelDescription description) : m_desc(std::move(description)) {
     renumber(a.coordinate, "actuator '" + a.name + "'");
   for (CoordinateForce& f : m_desc.coordinateForces)
     renumber(f.coordinate, "coordinate force '" + f.name + "'");
+  const int ns = static_cast<int>(m_desc.segments.size());
+  for (BodyActuator& a : m_desc.bodyActuators) {
+    const std::string what = at(a.where) + "actuator '" + a.name + "'";
+    if (a.segment < -1 || a.segment >= ns || a.segmentB < -1 || a.segmentB >= ns)
+      throw InputError(what + " acts on a segment that does not exist");
+    if (!a.point.allFinite() || !a.direction.allFinite() || !(a.direction.norm() > 0.0))
+      throw InputError(what + ": its point and " +
+                       (a.type == BodyActuator::Type::Point ? "direction" : "axis") +
+                       " must be finite and the direction non-zero");
+    if (!(a.optimalForce > 0.0) || !std::isfinite(a.optimalForce))
+      throw InputError(what + ": optimal_force must be > 0");
+    if (!(a.minControl <= a.maxControl))
+      throw InputError(what + ": min_control is above max_control");
+    a.direction.normalize();  // OpenSim takes the direction as a unit vector
+  }
   m_couplingOf.assign(m_desc.coordinates.size(), -1);
   for (size_t k = 0; k < m_desc.couplings.size(); ++k) {
     CoordinateCoupling& c = m_desc.couplings[k];
@@ -567,6 +584,25 @@ void Model::buildSystem() {
         mobod = std::make_unique<SimTK::MobilizedBody::FunctionBased>(
             parent, X_PF, body, X_BM, static_cast<int>(joint.coordinates.size()), functions, args,
             axes);
+        // a 6-coordinate CustomJoint to ground that turns about three independent axes and moves
+        // along three (OpenSim's ground_pelvis) frees its body as a FreeJoint does: the floating
+        // root, whose residuals OpenSim's setups name FX..MZ
+        if (joint.parent < 0 && joint.coordinates.size() == 6) {
+          Eigen::Matrix3d rot, trans;
+          std::vector<int> driven;
+          for (int k = 0; k < 6; ++k) {
+            const TransformAxis& a = joint.transform[k];
+            (k < 3 ? rot : trans).col(k % 3) = a.axis;
+            if (a.coordinate >= 0 && !a.function->isConstant()) driven.push_back(a.coordinate);
+          }
+          std::sort(driven.begin(), driven.end());
+          const bool distinct = std::adjacent_find(driven.begin(), driven.end()) == driven.end() &&
+                                driven.size() == 6;
+          if (distinct && std::abs(rot.determinant()) > 1e-6 &&
+              std::abs(trans.determinant()) > 1e-6)
+            m_rootCoordinates.insert(m_rootCoordinates.end(), joint.coordinates.begin(),
+                                     joint.coordinates.end());
+        }
         break;
       }
     }

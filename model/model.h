@@ -182,6 +182,31 @@ struct CoordinateActuator {
   double maxControl = std::numeric_limits<double>::infinity();
 };
 
+/** An actuator that pushes on bodies rather than on one coordinate (OpenSim PointActuator and
+ * TorqueActuator). Its generalised force is Jᵀ f per unit control, a column of nu values that
+ * depends on the pose (model/actuators.h computes it); control c gives optimalForce·c N or N·m.
+ * Point: force optimalForce·c·direction at `point` of `segment`; the point is in the segment
+ * frame unless pointIsGlobal (ground, followed with the body from there at each pose, as OpenSim
+ * re-expresses it), the direction in the segment frame unless globalDirection.
+ * Torque: torque optimalForce·c·direction on `segment` (OpenSim's bodyA) and its opposite on
+ * segmentB (-1: ground, which takes it without moving); the axis is in ground if globalDirection,
+ * else in the frame of `segment`. */
+struct BodyActuator {
+  enum class Type { Point, Torque };
+  std::string name;
+  Type type = Type::Point;
+  int segment = -1;   // body (Point) or bodyA (Torque); -1: ground (then it does no work)
+  int segmentB = -1;  // Torque only: the body taking the opposite torque, -1 for ground
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();      // m
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  // unit vector
+  bool pointIsGlobal = false;    // OpenSim point_is_global
+  bool globalDirection = false;  // OpenSim force_is_global / torque_is_global
+  double optimalForce = 1.0;     // N or N·m per unit control
+  double minControl = -std::numeric_limits<double>::infinity();
+  double maxControl = std::numeric_limits<double>::infinity();
+  SourceLocation where;
+};
+
 /** A passive generalised force on one coordinate (OpenSim SpringGeneralizedForce and
  * CoordinateLimitForce), in SI units (rad or m; the .osim reader converts a limit force's degrees).
  * Evaluated by coordinateForce (model/coordinate_force.h), which states the formulas. */
@@ -226,6 +251,7 @@ struct ModelDescription {
       contactPoints;  // points of the soles that can touch the floor (ground_contact.h)
   std::vector<WrapObject> wrapObjects;
   std::vector<CoordinateActuator> actuators;
+  std::vector<BodyActuator> bodyActuators;
   std::vector<CoordinateForce> coordinateForces;  // passive, applied with the joint springs
   std::vector<CoordinateCoupling> couplings;
   std::vector<std::string> warnings;  // what the reader could not represent (e.g. .osim import)
@@ -251,6 +277,7 @@ class Model {
   const std::vector<Marker>& contactPoints() const { return m_desc.contactPoints; }
   const std::vector<WrapObject>& wrapObjects() const { return m_desc.wrapObjects; }
   const std::vector<CoordinateActuator>& actuators() const { return m_desc.actuators; }
+  const std::vector<BodyActuator>& bodyActuators() const { return m_desc.bodyActuators; }
   const std::vector<CoordinateForce>& coordinateForces() const { return m_desc.coordinateForces; }
   const Eigen::Vector3d& gravity() const { return m_desc.gravity; }
   const std::vector<CoordinateCoupling>& couplings() const { return m_desc.couplings; }

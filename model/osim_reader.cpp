@@ -234,6 +234,7 @@ class OsimReader {
   void readForces(const XMLElement* model);
   void readMuscle(const XMLElement* muscle, bool shared);
   void readCoordinateForce(const XMLElement* force);
+  void readBodyActuator(const XMLElement* actuator);
   void readPathPoint(const XMLElement* p, const std::string& muscle);
   void readMarkers(const XMLElement* model);
   void readConstraints(const XMLElement* model);
@@ -1041,7 +1042,12 @@ void OsimReader::readMuscle(const XMLElement* e, bool shared) {
   append(m.maxContractionVelocity,
          number(e, "max_contraction_velocity", number(e, "Vmax", 10.0, what), what));
   // an activation lives in [0, 1] whatever the control bounds allow
-  append(m.minActivation, std::clamp(controlBound(e, "min_control", 0.0, what), 0.0, 1.0));
+  // Thelen2003Muscle and Millard2012EquilibriumMuscle take min_control from their
+  // minimum_activation's default, 0.01, when the file states none (OpenSim 4's constructors)
+  const std::string cls = e->Name();
+  const double minControl =
+      cls == "Thelen2003Muscle" || cls == "Millard2012EquilibriumMuscle" ? 0.01 : 0.0;
+  append(m.minActivation, std::clamp(controlBound(e, "min_control", minControl, what), 0.0, 1.0));
   append(m.maxActivation, std::clamp(controlBound(e, "max_control", 1.0, what), 0.0, 1.0));
   const PassiveDefaults def = passiveDefaults(F0, lopt, lts, pen);
   append(m.passiveStiffness, def.stiffness);
@@ -1115,14 +1121,55 @@ void OsimReader::readForces(const XMLElement* model) {
       a.maxControl = controlBound(f, "max_control", a.maxControl, label(f));
       if (!(a.minControl <= a.maxControl)) fail(f, label(f) + ": min_control is above max_control");
       m_d.actuators.push_back(a);
+    } else if (tag == "PointActuator" || tag == "TorqueActuator") {
+      readBodyActuator(f);
     } else if (tag == "SpringGeneralizedForce" || tag == "CoordinateLimitForce") {
       readCoordinateForce(f);
     } else {
       warn(f, label(f) +
-                  " not imported (sinew imports muscles, CoordinateActuators, "
-                  "SpringGeneralizedForces and CoordinateLimitForces)");
+                  " not imported (sinew imports muscles, CoordinateActuators, PointActuators, "
+                  "TorqueActuators, SpringGeneralizedForces and CoordinateLimitForces)");
     }
   }
+}
+
+void OsimReader::readBodyActuator(const XMLElement* f) {
+  BodyActuator a;
+  a.name = name(f);
+  a.where = where(f);
+  const std::string what = label(f);
+  // a body by name (3.x and 4.x PointActuator <body>, 3.x TorqueActuator <bodyA>) or by path
+  // (4.x <socket_bodyA>); ground is -1: it takes a force without moving
+  auto body = [&](const char* socket, const char* property, bool required) {
+    const XMLElement* e = child(f, socket);
+    if (!e || text(e).empty()) e = child(f, property);
+    if (!e || text(e).empty()) {
+      if (required) fail(f, what + ": missing <" + property + ">");
+      return -1;
+    }
+    return resolveFrame(text(e), nullptr, e).segment;
+  };
+  if (std::string(f->Name()) == "PointActuator") {
+    a.type = BodyActuator::Type::Point;
+    a.segment = body("socket_body", "body", true);
+    a.point = vec3(f, "point", what);
+    a.pointIsGlobal = boolean(f, "point_is_global", false);
+    a.direction = vec3(f, "direction", what, Eigen::Vector3d::UnitX());
+    a.globalDirection = boolean(f, "force_is_global", false);
+  } else {
+    a.type = BodyActuator::Type::Torque;
+    a.segment = body("socket_bodyA", "bodyA", true);
+    a.segmentB = body("socket_bodyB", "bodyB", false);
+    a.direction = vec3(f, "axis", what, Eigen::Vector3d::UnitZ());  // OpenSim's default axis
+    a.globalDirection = boolean(f, "torque_is_global", true);
+  }
+  a.optimalForce = number(f, "optimal_force", 1.0, what);
+  a.minControl = controlBound(f, "min_control", a.minControl, what);
+  a.maxControl = controlBound(f, "max_control", a.maxControl, what);
+  if (!(a.direction.norm() > 0.0)) fail(f, what + ": its direction is zero");
+  if (!(a.optimalForce > 0.0)) fail(f, what + ": optimal_force must be > 0");
+  if (!(a.minControl <= a.maxControl)) fail(f, what + ": min_control is above max_control");
+  m_d.bodyActuators.push_back(a);
 }
 
 void OsimReader::readCoordinateForce(const XMLElement* f) {

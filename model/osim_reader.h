@@ -9,7 +9,8 @@
 // muscle_mechanics.h; other muscle classes, e.g. RigidTendonMuscle, DeGrooteFregly2016Muscle and
 // the 3.x Schutte1993Muscle and Delp1990Muscle, with those parameters and a warning), PathPoint,
 // ConditionalPathPoint, MovingPathPoint, WrapCylinder, WrapSphere, WrapEllipsoid,
-// CoordinateActuator, SpringGeneralizedForce and CoordinateLimitForce (passive
+// CoordinateActuator, PointActuator and TorqueActuator (ModelDescription::bodyActuators, with
+// OpenSim's defaults: direction x, axis z, torque_is_global true), SpringGeneralizedForce and CoordinateLimitForce (passive
 // ModelDescription::coordinateForces, applied with the joint springs; a CoordinateLimitForce on a
 // rotational coordinate converts its degrees, N·m/degree and N·m/(degree/s) to SI; every property
 // but its compute_dissipation_energy is required), Marker, CoordinateCouplerConstraint with one

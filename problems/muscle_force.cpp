@@ -4,6 +4,7 @@
 #include "model/errors.h"
 #include "model/muscle_mechanics.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sinew {
@@ -71,7 +72,12 @@ void calcMuscleForceCoefficients(const Model& model, const Workspace& ws, Muscle
         fl = std::exp(-(lNorm - 1.0) * (lNorm - 1.0) / c.activeShape);
         fv = thelenForceVelocity(vNorm, c.forceVelocityShape, c.maxLengtheningForce);
       }
-      active[i] = m.maxIsometricForce[i] * fl * fv * f.cosPennation;
+      double cosPennation = f.cosPennation;
+      if (c.normalizedLengthPennation && lNorm > 0.0) {
+        const double sine = std::min(1.0, lopt * std::sin(m.pennationAngle[i]) / lNorm);
+        cosPennation = std::sqrt(1.0 - sine * sine);
+      }
+      active[i] = m.maxIsometricForce[i] * fl * fv * cosPennation;
       passive[i] = 0.0;
     }
     return;

@@ -37,6 +37,11 @@ struct OpenSimMuscleCurves {
   double forceVelocityShape = 0.25;  ///< Af
   double maxLengtheningForce = 1.4;  ///< Flen
   std::shared_ptr<const MillardCurves> millard;  ///< Millard2012EquilibriumMuscle; null: Thelen
+  /** OpenSim 4.x's Millard2012EquilibriumMuscle in static optimisation (its rigid-tendon active
+   * fibre force) hands the pennation model the normalised fibre length l̃ for the fibre length:
+   * sin α = l_opt sin α_opt / l̃, so cos α is 1 to about 1e-4 for fibres of centimetres. True
+   * reproduces that; false keeps the true pennation sin α = l_opt sin α_opt / l_f. */
+  bool normalizedLengthPennation = false;
 };
 
 /** Thelen 2003 force-velocity at full activation (as forceVelocity in muscle_mechanics.h) with

@@ -2,6 +2,7 @@
 // per-trial driver (validation, contiguous chunks per thread, warm starts, ordered callbacks).
 #include "problems/static_optimization.h"
 
+#include "model/actuators.h"
 #include "model/coupling.h"
 #include "model/errors.h"
 #include "model/functions.h"
@@ -112,6 +113,14 @@ void StaticOptimizationOptions::validate(const Model& model) const {
     if (!(coordinateReserveMin[j] <= coordinateReserveMax[j]))
       throw InputError("static optimisation: the reserve bounds of coordinate '" +
                        model.coordinates()[j].name + "' have min > max");
+  const int ns = static_cast<int>(model.segments().size());
+  for (const BodyActuator& a : bodyActuators) {
+    if (a.segment < -1 || a.segment >= ns || a.segmentB < -1 || a.segmentB >= ns ||
+        !(a.optimalForce > 0.0) || !std::isfinite(a.optimalForce) ||
+        !(a.minControl <= a.maxControl))
+      throw InputError("static optimisation: actuator '" + a.name +
+                       "' needs segments of the model, optimal force > 0 and min <= max control");
+  }
   const Muscles& mus = model.muscles();
   for (int i = 0; i < nm; ++i) {
     const double lo = minActivation.size()       ? minActivation[i]
@@ -142,13 +151,23 @@ StaticOptimizationProblem::StaticOptimizationProblem(const Model& model, const W
   const std::vector<int>& crossedStart = model.crossedStart();
 
   // which coordinates get a row: crossed by a muscle, carrying a reserve, or on the root
-  std::vector<char> isRoot(nu, 0), crossedBySome(nu, 0);
-  for (int c : model.rootCoordinates()) isRoot[c] = 1;
+  std::vector<char> isRoot(nu, 0), crossedBySome(nu, 0), movedByActuator(nu, 0);
   for (int c : crossed) crossedBySome[c] = 1;
+  const int nbody = static_cast<int>(options.bodyActuators.size());
+  std::vector<std::vector<int>> bodyCoordinates(nbody);
+  for (int b = 0; b < nbody; ++b) {
+    bodyCoordinates[b] = bodyActuatorCoordinates(model, options.bodyActuators[b]);
+    for (int c : bodyCoordinates[b]) {
+      const int k = model.couplingOf(c);
+      movedByActuator[k < 0 ? c : model.couplings()[k].independent] = 1;
+    }
+  }
+  // the root's automatic residuals, unless the given actuators act on it
+  for (int c : model.rootCoordinates()) isRoot[c] = !movedByActuator[c];
   const bool perCoordinate = options.coordinateReserveStrength.size() == nu;
+  auto given = [&](int j) { return perCoordinate && options.coordinateReserveStrength[j] > 0.0; };
   auto hasReserve = [&](int j) {
-    return isRoot[j] || (perCoordinate ? options.coordinateReserveStrength[j] > 0.0
-                                       : !model.isDependent(j) && options.reserves);
+    return isRoot[j] || given(j) || (!perCoordinate && !model.isDependent(j) && options.reserves);
   };
   // a reserve on a dependent coordinate (an OpenSim CoordinateActuator) acts on its independent
   // one: τ_d does the virtual work τ_d f'(q_i) δq_i, so it needs the independent's row
@@ -160,7 +179,7 @@ StaticOptimizationProblem::StaticOptimizationProblem(const Model& model, const W
   for (int j = 0; j < nu; ++j) {
     if (coords[j].locked || model.isDependent(j)) continue;  // no freedom of its own
     if (hasReserve(j)) m_reserveCoordinates.push_back(j);
-    if (hasReserve(j) || crossedBySome[j] || drivenThroughCoupling[j]) {
+    if (hasReserve(j) || crossedBySome[j] || drivenThroughCoupling[j] || movedByActuator[j]) {
       m_rowOf[j] = static_cast<int>(m_rowCoordinates.size());
       m_rowCoordinates.push_back(j);
     } else {
@@ -176,10 +195,13 @@ StaticOptimizationProblem::StaticOptimizationProblem(const Model& model, const W
   std::sort(m_reserveCoordinates.begin(), m_reserveCoordinates.end());
   const int nres = numReserves();
   m_strength.resize(nres);
-  for (int k = 0; k < nres; ++k)
-    m_strength[k] = isRoot[m_reserveCoordinates[k]] ? options.residualStrength
-                    : perCoordinate ? options.coordinateReserveStrength[m_reserveCoordinates[k]]
-                                    : options.reserveStrength;
+  // an actuator the options give keeps its strength, on the root too
+  for (int k = 0; k < nres; ++k) {
+    const int j = m_reserveCoordinates[k];
+    m_strength[k] = given(j)    ? options.coordinateReserveStrength[j]
+                    : isRoot[j] ? options.residualStrength
+                                : options.reserveStrength;
+  }
 
   // effort weights, normalised to mean 1 for the force and volume variants
   const Muscles& mus = model.muscles();
@@ -192,8 +214,8 @@ StaticOptimizationProblem::StaticOptimizationProblem(const Model& model, const W
   if (m_nm > 0) m_weight /= m_weight.mean();
   // bounds: the options', else the model's, else [0, 1]; reserves unbounded unless given
   const double inf = std::numeric_limits<double>::infinity();
-  m_lower.resize(m_nm + nres);
-  m_upper.resize(m_nm + nres);
+  m_lower.resize(m_nm + nres + nbody);
+  m_upper.resize(m_nm + nres + nbody);
   m_lower.head(m_nm) = options.minActivation.size() ? options.minActivation
                        : mus.minActivation.size()   ? mus.minActivation
                                                     : Eigen::VectorXd::Zero(m_nm);
@@ -202,9 +224,13 @@ StaticOptimizationProblem::StaticOptimizationProblem(const Model& model, const W
                                                     : Eigen::VectorXd::Ones(m_nm);
   for (int k = 0; k < nres; ++k) {
     const int j = m_reserveCoordinates[k];
-    const bool bounded = !isRoot[j] && options.coordinateReserveMin.size() == nu;
+    const bool bounded = given(j) && options.coordinateReserveMin.size() == nu;
     m_lower[m_nm + k] = bounded ? options.coordinateReserveMin[j] : -inf;
     m_upper[m_nm + k] = bounded ? options.coordinateReserveMax[j] : inf;
+  }
+  for (int b = 0; b < nbody; ++b) {
+    m_lower[m_nm + nres + b] = options.bodyActuators[b].minControl;
+    m_upper[m_nm + nres + b] = options.bodyActuators[b].maxControl;
   }
   m_emgMask = options.emgMask.size() ? options.emgMask : Eigen::VectorXd::Ones(m_nm);
   m_emgMask *= options.emgWeight > 0.0 ? 1.0 : 0.0;
@@ -227,7 +253,25 @@ StaticOptimizationProblem::StaticOptimizationProblem(const Model& model, const W
     m_jac.rows.push_back(m_rowOf[c < 0 ? j : model.couplings()[c].independent]);
     m_jac.cols.push_back(m_nm + k);
   }
-  for (int v = 0; v < m_nm + nres; ++v) {
+  // body actuators: one entry per row their body's coordinates reach (dependent ones through
+  // their independent coordinate), rows ascending
+  m_bodyEntryStart.assign(1, m_jac.size());
+  for (int b = 0; b < nbody; ++b) {
+    std::vector<int> rows;
+    for (int c : bodyCoordinates[b]) {
+      const int k = model.couplingOf(c);
+      const int row = m_rowOf[k < 0 ? c : model.couplings()[k].independent];
+      if (row >= 0) rows.push_back(row);  // not locked
+    }
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    for (int row : rows) {
+      m_jac.rows.push_back(row);
+      m_jac.cols.push_back(m_nm + nres + b);
+    }
+    m_bodyEntryStart.push_back(m_jac.size());
+  }
+  for (int v = 0; v < m_nm + nres + nbody; ++v) {
     m_hess.rows.push_back(v);
     m_hess.cols.push_back(v);
   }
@@ -284,6 +328,12 @@ void StaticOptimizationProblem::update(const Workspace& ws, const Eigen::VectorX
     m_jacValues[k] = r * m_active[i];
     m_rhs[m_jac.rows[k]] -= r * m_passive[i];
   }
+  for (int b = 0; b < numBodyActuators(); ++b) {
+    Eigen::VectorXd column = calcBodyActuatorColumn(m_model, ws, m_options.bodyActuators[b]);
+    reduceGeneralizedForces(m_model, ws.q, column);
+    for (int k = m_bodyEntryStart[b]; k < m_bodyEntryStart[b + 1]; ++k)
+      m_jacValues[k] = column[m_rowCoordinates[m_jac.rows[k]]];
+  }
 }
 
 void StaticOptimizationProblem::setEmgTarget(const Eigen::VectorXd& target) {
@@ -315,7 +365,7 @@ double StaticOptimizationProblem::objectiveImpl(const ConstVecRef& x) const {
   }
   if (m_options.emgWeight > 0.0)
     f += m_options.emgWeight * m_emgMask.dot((x.head(m_nm) - m_emgTarget).cwiseAbs2());
-  return f + m_options.reserveWeight * x.tail(numReserves()).squaredNorm();
+  return f + m_options.reserveWeight * x.tail(numControls()).squaredNorm();
 }
 
 void StaticOptimizationProblem::gradientImpl(const ConstVecRef& x, VecRef g) const {
@@ -327,7 +377,7 @@ void StaticOptimizationProblem::gradientImpl(const ConstVecRef& x, VecRef g) con
   }
   if (m_options.emgWeight > 0.0)
     g.head(m_nm) += 2.0 * m_options.emgWeight * m_emgMask.cwiseProduct(x.head(m_nm) - m_emgTarget);
-  g.tail(numReserves()) = 2.0 * m_options.reserveWeight * x.tail(numReserves());
+  g.tail(numControls()) = 2.0 * m_options.reserveWeight * x.tail(numControls());
 }
 
 void StaticOptimizationProblem::constraintsImpl(const ConstVecRef& x, VecRef c) const {
@@ -349,7 +399,7 @@ void StaticOptimizationProblem::hessianValuesImpl(const ConstVecRef& x, double o
                                 : p * (p - 1.0) * std::pow(std::abs(x[i]), p - 2.0);
     values[i] = objFactor * (m_weight[i] * h + 2.0 * m_options.emgWeight * m_emgMask[i]);
   }
-  values.tail(numReserves()).setConstant(objFactor * 2.0 * m_options.reserveWeight);
+  values.tail(numControls()).setConstant(objFactor * 2.0 * m_options.reserveWeight);
 }
 
 Eigen::VectorXd StaticOptimizationProblem::calcMuscleForces(const Eigen::VectorXd& x) const {
@@ -359,7 +409,14 @@ Eigen::VectorXd StaticOptimizationProblem::calcMuscleForces(const Eigen::VectorX
 
 Eigen::VectorXd StaticOptimizationProblem::calcReserveForces(const Eigen::VectorXd& x) const {
   SINEW_ASSERT(x.size() == numVariables());
-  return x.tail(numReserves()).cwiseProduct(m_strength);
+  return x.segment(m_nm, numReserves()).cwiseProduct(m_strength);
+}
+
+Eigen::VectorXd StaticOptimizationProblem::calcBodyActuatorForces(const Eigen::VectorXd& x) const {
+  SINEW_ASSERT(x.size() == numVariables());
+  Eigen::VectorXd f = x.tail(numBodyActuators());
+  for (int b = 0; b < numBodyActuators(); ++b) f[b] *= m_options.bodyActuators[b].optimalForce;
+  return f;
 }
 
 double StaticOptimizationProblem::calcTorqueResidual(const Eigen::VectorXd& x) const {
@@ -379,9 +436,9 @@ Eigen::VectorXd StaticOptimizationProblem::calcInitialGuess() const {
   x.head(m_nm) = Eigen::VectorXd::Constant(m_nm, 0.05)
                      .cwiseMax(m_lower.head(m_nm))
                      .cwiseMin(m_upper.head(m_nm));
-  x.tail(numReserves()) = x.tail(numReserves())
-                              .cwiseMax(m_lower.tail(numReserves()))
-                              .cwiseMin(m_upper.tail(numReserves()));
+  x.tail(numControls()) = x.tail(numControls())
+                              .cwiseMax(m_lower.tail(numControls()))
+                              .cwiseMin(m_upper.tail(numControls()));
   return x;
 }
 
@@ -389,7 +446,7 @@ void StaticOptimizationProblem::calcBoxQp(BoxQp& qp) const {
   if (m_options.activationExponent != 2.0)
     throw InputError("static optimisation: the fast path needs activation exponent 2, got " +
                      std::to_string(m_options.activationExponent));
-  const int n = numVariables(), m = numConstraints(), nres = numReserves();
+  const int n = numVariables(), m = numConstraints(), ncontrols = numControls();
   // structure on the first call (or a qp of another shape); values only afterwards
   if (qp.A.rows() != m || qp.A.cols() != n || qp.A.nonZeros() != m_jac.size() ||
       !qp.A.isCompressed()) {
@@ -406,7 +463,7 @@ void StaticOptimizationProblem::calcBoxQp(BoxQp& qp) const {
     qp.lower.resize(n);
     qp.upper.resize(n);
     qp.d.head(m_nm) = 2.0 * m_weight + 2.0 * m_options.emgWeight * m_emgMask;
-    qp.d.tail(nres).setConstant(2.0 * m_options.reserveWeight);
+    qp.d.tail(ncontrols).setConstant(2.0 * m_options.reserveWeight);
     qp.lower = m_lower;
     qp.upper = m_upper;
   }
@@ -472,6 +529,7 @@ class ChunkSolver {
     m_checkOptions.coordinateReserveStrength.resize(0);  // an OpenSim setup's reserves too
     m_checkOptions.coordinateReserveMin.resize(0);
     m_checkOptions.coordinateReserveMax.resize(0);
+    m_checkOptions.bodyActuators.clear();  // the root's own residuals stand in for them
     m_checkOptions.activationExponent = 2.0;
     m_checkOptions.weighting = ActivationWeighting::Uniform;
     m_checkOptions.emgWeight = 0.0;
@@ -500,8 +558,9 @@ class ChunkSolver {
     // can muscles alone match τ? (the phase 1: least squares over the activation bounds)
     const auto tCheck = Clock::now();
     const bool infeasible = m_options.checkFeasibility && !checkFeasibility(out, tau, frame.time);
-    const bool reserveFree =
-        m_check && m_check->reserveCoordinates() == m_problem->reserveCoordinates();
+    const bool reserveFree = m_check &&
+                             m_check->reserveCoordinates() == m_problem->reserveCoordinates() &&
+                             m_problem->numBodyActuators() == 0;
     const auto t1 = Clock::now();
     out.checkSeconds = seconds(tCheck, t1);
     SolveResult r;
@@ -542,6 +601,7 @@ class ChunkSolver {
     out.activations = x.head(m_problem->numMuscles());
     out.forces = m_problem->calcMuscleForces(x);
     out.reserves = m_problem->calcReserveForces(x);
+    out.bodyActuators = m_problem->calcBodyActuatorForces(x);
     out.tau = m_problem->tau();  // reduced onto the independent coordinates
     out.torqueResidual = m_problem->calcTorqueResidual(x);
     out.unactuatedTorque = m_problem->calcUnactuatedTorque();

@@ -2,8 +2,10 @@
 //   min Σ_i w_i |a_i|^p + W Σ_k c_k² [+ W_e Σ_i m_i (a_i − e_i)²]
 //   s.t.  Σ_i r_ij(q) (a_i A_i + P_i) + s_j c_j = τ_j,
 //       a_min <= a <= a_max,  c_min <= c <= c_max (free unless an OpenSim actuator bounds it)
-// x = [a (nm); c (nres)]: activations, then the reserve controls c (dimensionless, reserve force
-// s_k·c_k in N·m or N, s_k its strength, OpenSim's "optimal force"). F = a∘A + P is the muscle
+// x = [a (nm); c (nres); b (nbody)]: activations, then the reserve controls c (dimensionless,
+// reserve force s_k·c_k in N·m or N, s_k its strength, OpenSim's "optimal force"), then the
+// controls of actuators on bodies (OpenSim PointActuator, TorqueActuator), whose columns Jᵀ f are
+// dense over the coordinates that move their body, cost W b². F = a∘A + P is the muscle
 // model of muscle_force.h (linear or Hill with rigid tendon); R is sparse (Model::crossed()).
 // One constraint row per non-locked coordinate that a muscle crosses, a reserve acts on, or that
 // belongs to the floating root (which always gets residual actuators, as OpenSim does); the other
@@ -78,6 +80,11 @@ struct StaticOptimizationOptions {
   /** (nu) bounds of each coordinate's reserve control c (its CoordinateActuator's min_control
    * and max_control, ±inf for none), or empty: unbounded. Only with coordinateReserveStrength. */
   Eigen::VectorXd coordinateReserveMin, coordinateReserveMax;
+  /** Actuators that push on bodies (an OpenSim setup's PointActuators and TorqueActuators): one
+   * control c each after the reserves, its column Jᵀ f (model/actuators.h) recomputed every frame
+   * on the coordinates that move its body, cost W c² and its control bounds. A root coordinate
+   * that one of them moves gets no automatic residual: they are the residuals (FX..MZ). */
+  std::vector<BodyActuator> bodyActuators;
   /** Throws InputError on p < 1, a negative EMG weight or mask of the wrong size, non-positive
    * strengths, weight or force scales, activation bounds outside [0, 1] or reserve bounds with
    * min > max. */
@@ -110,6 +117,8 @@ class StaticOptimizationProblem : public Problem {
   int numReserves() const { return static_cast<int>(m_reserveCoordinates.size()); }
   /** Coordinate of each reserve actuator (nres): root residuals and reserves, ascending. */
   const std::vector<int>& reserveCoordinates() const { return m_reserveCoordinates; }
+  /** Number of body actuators (options().bodyActuators), the last variables. */
+  int numBodyActuators() const { return static_cast<int>(m_options.bodyActuators.size()); }
   /** Strength s_k of each reserve actuator (nres). */
   const Eigen::VectorXd& reserveStrengths() const { return m_strength; }
   /** Coordinate of each constraint row (m), ascending. */
@@ -135,6 +144,8 @@ class StaticOptimizationProblem : public Problem {
   Eigen::VectorXd calcMuscleForces(const Eigen::VectorXd& x) const;
   /** Reserve forces s∘c (nres) at x (n), N·m or N. */
   Eigen::VectorXd calcReserveForces(const Eigen::VectorXd& x) const;
+  /** Body actuator forces optimalForce∘c (nbody) at x (n), N or N·m. */
+  Eigen::VectorXd calcBodyActuatorForces(const Eigen::VectorXd& x) const;
   /** max over rows of |Σ r F + s c − τ| at x (n). */
   double calcTorqueResidual(const Eigen::VectorXd& x) const;
   /** max |τ_j| over unactuatedCoordinates() (0 when there are none). */
@@ -149,7 +160,9 @@ class StaticOptimizationProblem : public Problem {
   void calcBoxQp(BoxQp& qp) const;
 
  private:
-  int numVariablesImpl() const override { return m_nm + numReserves(); }
+  int numVariablesImpl() const override { return m_nm + numControls(); }
+  /** Reserves and body actuators: the variables after the muscles. */
+  int numControls() const { return numReserves() + numBodyActuators(); }
   int numConstraintsImpl() const override { return static_cast<int>(m_rowCoordinates.size()); }
   void boundsImpl(VecRef xl, VecRef xu, VecRef cl, VecRef cu) const override;
   double objectiveImpl(const ConstVecRef& x) const override;
@@ -177,6 +190,7 @@ class StaticOptimizationProblem : public Problem {
   // its order is the compressed column order of the QP's A
   SparsityPattern m_jac, m_hess;
   std::vector<int> m_jacMomentArm;      // (muscle entries) index into Workspace::momentArmValues
+  std::vector<int> m_bodyEntryStart;    // (nbody + 1) first Jacobian entry of each body actuator
   Eigen::VectorXd m_jacValues;          // (nnz)
   Eigen::VectorXd m_active, m_passive;  // (nm)
   Eigen::VectorXd m_tau;                // (nu)
@@ -208,6 +222,7 @@ struct StaticOptimizationFrameResult {
   Eigen::VectorXd activations;    ///< (nm)
   Eigen::VectorXd forces;         ///< (nm) N
   Eigen::VectorXd reserves;       ///< (nres) N·m or N, see reserveCoordinates
+  Eigen::VectorXd bodyActuators;  ///< (options' bodyActuators) N or N·m
   Eigen::VectorXd tau;            ///< (nu) the generalised forces matched
   double torqueResidual = 0.0;    ///< max |Σ r F + reserve − τ| over the constraint rows
   double unactuatedTorque = 0.0;  ///< max |τ| on coordinates without any actuator

@@ -138,6 +138,19 @@ TimeSeries parseSto(std::istream& in, const std::string& source) {
     throw InputError(source + ": wrong sample count: header declares " +
                      std::to_string(*declaredRows) + " rows, file has " + std::to_string(ns));
   }
+  // a last row that repeats the time before it (OpenSim's tools write one when a run ends on
+  // its final time twice): OpenSim's Storage keeps the first, so does this reader, and says so
+  // in the header for whoever loads the file to warn
+  if (ns >= 2 &&
+      values[static_cast<size_t>(ns - 1) * nc] == values[static_cast<size_t>(ns - 2) * nc]) {
+    std::ostringstream note;
+    note.precision(17);
+    note << source << ":" << rowLines.back() << ": the last row repeats time "
+         << values[static_cast<size_t>(ns - 1) * nc] << "; dropped, as OpenSim drops it";
+    series.header.emplace_back(kDroppedRowKey, note.str());
+    values.resize(values.size() - nc);
+    rowLines.pop_back();
+  }
   io_detail::setSamples(series, values, nc, rowLines, source);
   return series;
 }

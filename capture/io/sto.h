@@ -21,6 +21,9 @@ namespace sinew {
 TimeSeries readSto(const std::string& path);
 // Same, from a stream; `source` names it in error messages.
 TimeSeries parseSto(std::istream& in, const std::string& source);
+/** Header key under which parseSto notes a last row that repeated the time before it and was
+ * dropped (the value is the message, naming file and line), for the caller's warning. */
+inline constexpr const char* kDroppedRowKey = "sinew_dropped_duplicate_row";
 
 // Writes name, version=1, nRows, nColumns, inDegrees, the other header pairs, endheader, labels and
 // rows (tab-separated, shortest exact decimal form). Throws InputError if the series is invalid

@@ -8,12 +8,15 @@
 // central differences (h = cbrt(eps)·max(1,|x|), tolerance 1e-6 relative + 1e-8).
 #include "problems/static_optimization.h"
 
+#include "model/actuators.h"
 #include "model/coupling.h"
+#include "model/dynamics.h"
 #include "model/errors.h"
 #include "model/functions.h"
 #include "model/kinematics.h"
 #include "model/model_yaml.h"
 #include "model/moment_arms.h"
+#include "model/osim_reader.h"
 #include "solvers/ipopt_optimizer.h"
 #include "tests/support/test_models.h"
 
@@ -21,6 +24,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -763,6 +767,72 @@ TEST(StaticOptimization, ReserveOnADependentCoordinateActsThroughItsCoupling) {
     const Eigen::VectorXd acc = calcForwardDynamics(*coupled, ws, applied);
     EXPECT_NEAR(acc[knee], udot[knee], 1e-6) << angle;
   }
+}
+
+}  // namespace
+}  // namespace sinew
+
+namespace sinew {
+namespace {
+
+// OpenSim's Gait2354 residual set (shared/data/gait2354/gait2354_CMC_Actuators.xml): FX, FY, FZ
+// at a point of the pelvis along ground axes, MX, MY, MZ about ground axes, against the same
+// residuals written as CoordinateActuators on the six pelvis coordinates: no muscle acts on the
+// floating root, so either set carries the root's torque exactly and the muscles and reserves
+// come out the same; the body actuators' generalised forces Σ Jᵀ f are the coordinate residuals.
+TEST(StaticOptimization, PelvisResidualActuatorsAreTheCoordinateResiduals) {
+  const Model model(
+      readOsim(std::string(SINEW_SOURCE_DIR) + "/../shared/data/gait2354/subject01_simbody.osim"));
+  const std::vector<int>& root = model.rootCoordinates();
+  ASSERT_EQ(root.size(), 6u);
+  Workspace ws(model);
+  Eigen::VectorXd q = model.defaultQ();
+  for (int j = 0; j < model.nq(); ++j) q[j] += 0.15 * std::sin(0.7 + 1.9 * j);
+  calcKinematics(model, ws, q, Eigen::VectorXd::Zero(model.nu()));
+  const Eigen::VectorXd tau = calcInverseDynamics(model, ws, Eigen::VectorXd::Zero(model.nu()));
+  StaticOptimizationRunOptions coordinates = runOptions("fast", true);
+  coordinates.problem.coordinateReserveStrength = Eigen::VectorXd::Ones(model.nu());
+  StaticOptimizationRunOptions bodies = coordinates;
+  const char* names[6] = {"FX", "FY", "FZ", "MX", "MY", "MZ"};
+  const double strength[6] = {4, 8, 4, 2, 2, 2};
+  for (int k = 0; k < 6; ++k) {
+    BodyActuator a;
+    a.name = names[k];
+    a.type = k < 3 ? BodyActuator::Type::Point : BodyActuator::Type::Torque;
+    a.segment = model.findSegment("pelvis");
+    a.point = Eigen::Vector3d(-0.0724376, 0, 0);
+    a.direction = Eigen::Vector3d::Unit(k % 3);
+    a.globalDirection = true;
+    a.optimalForce = strength[k];
+    bodies.problem.bodyActuators.push_back(a);
+    bodies.problem.coordinateReserveStrength[root[k]] = 0.0;
+  }
+  const auto c = solveStaticOptimization(model, {tauFrame(0.0, q, tau)}, coordinates);
+  const auto b = solveStaticOptimization(model, {tauFrame(0.0, q, tau)}, bodies);
+  ASSERT_EQ(c.frames[0].status, Status::Solved);
+  ASSERT_EQ(b.frames[0].status, Status::Solved);
+  EXPECT_LT((c.frames[0].forces - b.frames[0].forces).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_LT(b.frames[0].torqueResidual, 1e-8);
+  // the coordinate residuals on the root are its generalised forces; the others are the same
+  Eigen::VectorXd generalized = Eigen::VectorXd::Zero(model.nu());
+  for (int k = 0; k < 6; ++k)
+    generalized += b.frames[0].bodyActuators[k] / strength[k] *
+                   calcBodyActuatorColumn(model, ws, bodies.problem.bodyActuators[k]);
+  ASSERT_EQ(c.reserveCoordinates.size(), b.reserveCoordinates.size() + 6);
+  for (size_t k = 0, kb = 0; k < c.reserveCoordinates.size(); ++k) {
+    const int j = c.reserveCoordinates[k];
+    if (std::find(root.begin(), root.end(), j) != root.end()) {
+      EXPECT_NEAR(c.frames[0].reserves[k], generalized[j], 1e-6) << model.coordinates()[j].name;
+      EXPECT_GT(std::abs(generalized[j]), 1e-3);
+    } else {
+      EXPECT_EQ(b.reserveCoordinates[kb], j);
+      EXPECT_NEAR(c.frames[0].reserves[k], b.frames[0].reserves[kb++], 1e-6);
+    }
+  }
+  // a bound on a residual's control holds, and one too tight leaves the root unmatched
+  bodies.problem.bodyActuators[1].maxControl = 0.5 * b.frames[0].bodyActuators[1] / strength[1];
+  const auto bounded = solveStaticOptimization(model, {tauFrame(0.0, q, tau)}, bodies);
+  EXPECT_NE(bounded.frames[0].status, Status::Solved);
 }
 
 }  // namespace

@@ -152,8 +152,8 @@ TEST(Sto, ErrorsNameFileLineAndColumn) {
   expectContains(errorOf(head + "time\ta\tb\n0\t1\t2\n0.1\t1\tnan\n"),
                  {"test.sto:9", "'b'", "time 0.1", "nan"});
   expectContains(errorOf(head + "time\ta\tb\n0\t1\t2\n0.1\tinf\t2\n"), {"test.sto:9", "'a'"});
-  expectContains(errorOf(head + "time\ta\tb\n0\t1\t2\n0\t1\t2\n"),
-                 {"test.sto:9", "not strictly increasing"});
+  expectContains(errorOf("x\nendheader\ntime\ta\n0\t1\n0\t2\n0.1\t3\n"),
+                 {"test.sto:6", "not strictly increasing"});
   expectContains(errorOf(head + "time\ta\tb\n0\t1\t2\n"),
                  {"wrong sample count", "declares 2", "has 1"});
   expectContains(errorOf(head + "time\ta\tb\tc\n0\t1\t2\t3\n"),
@@ -234,6 +234,18 @@ TEST(Sto, ConvertsOnlyRotationalColumnsToRadians) {
   EXPECT_DOUBLE_EQ(ts.data(0, tilt), raw.data(0, tilt) * M_PI / 180.0);
   EXPECT_EQ(ts.data(0, tx), raw.data(0, tx));
   EXPECT_EQ(convertDegreesToRadians(ts, isRotational), 0);  // already radians: nothing to do
+}
+
+TEST(Sto, ALastRowRepeatingItsTimeIsDroppedAndNoted) {
+  // OpenSim's Storage keeps the first of two rows with the final time; so does the reader, and
+  // it notes where for the caller's warning
+  std::istringstream in("x\nnRows=3\nendheader\ntime\ta\n0\t1\n0.1\t2\n0.1\t3\n");
+  const TimeSeries ts = parseSto(in, "twice.sto");
+  ASSERT_EQ(ts.numSamples(), 2);
+  EXPECT_EQ(ts.data(1, 0), 2.0);
+  const std::string* note = ts.findHeader(kDroppedRowKey);
+  ASSERT_NE(note, nullptr);
+  EXPECT_NE(note->find("twice.sto:7"), std::string::npos) << *note;
 }
 
 }  // namespace

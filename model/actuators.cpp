@@ -1,0 +1,58 @@
+// actuators.cpp: body actuators as loads, and their generalised-force columns through Jᵀ.
+#include "model/actuators.h"
+
+#include <algorithm>
+
+namespace sinew {
+
+std::vector<ExternalLoad> bodyActuatorLoads(const BodyActuator& a) {
+  std::vector<ExternalLoad> loads;
+  if (a.segment < 0) return loads;  // on ground: no work
+  ExternalLoad l;
+  l.segment = a.segment;
+  l.forceFrame = a.globalDirection ? -1 : a.segment;
+  if (a.type == BodyActuator::Type::Point) {
+    l.force = a.optimalForce * a.direction;
+    l.point = a.point;
+    l.pointFrame = a.pointIsGlobal ? -1 : a.segment;
+    loads.push_back(l);
+    return loads;
+  }
+  // a pure torque: where it acts does not matter, so the point stays at the body's origin
+  l.torque = a.optimalForce * a.direction;
+  l.pointFrame = a.segment;
+  loads.push_back(l);
+  if (a.segmentB >= 0) {
+    ExternalLoad b = l;  // the opposite torque, in the same axes (bodyA's or ground's)
+    b.segment = a.segmentB;
+    b.pointFrame = a.segmentB;
+    b.torque = -l.torque;
+    loads.push_back(b);
+  }
+  return loads;
+}
+
+Eigen::VectorXd calcBodyActuatorColumn(const Model& model, const Workspace& ws,
+                                       const BodyActuator& a) {
+  return calcLoadGeneralizedForces(model, ws, bodyActuatorLoads(a));
+}
+
+std::vector<int> bodyActuatorCoordinates(const Model& model, const BodyActuator& a) {
+  std::vector<int> jointOf(model.segments().size(), -1);
+  for (size_t k = 0; k < model.joints().size(); ++k) jointOf[model.joints()[k].child] = int(k);
+  std::vector<int> out;
+  for (int s : {a.segment, a.type == BodyActuator::Type::Torque ? a.segmentB : -1}) {
+    for (int b = s; b >= 0;) {
+      const int j = jointOf[b];
+      if (j < 0) break;
+      const Joint& joint = model.joints()[j];
+      out.insert(out.end(), joint.coordinates.begin(), joint.coordinates.end());
+      b = joint.parent;
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+}  // namespace sinew

@@ -1,0 +1,27 @@
+// actuators.h: the generalised-force column of an actuator that pushes on bodies (OpenSim
+// PointActuator, TorqueActuator: model.h BodyActuator). Its generalised force at control c is
+// c·column, column = Jᵀ f with f its force (or torque) at unit control, so every problem that
+// takes per-coordinate reserves takes these as one more column (static optimisation, impedance,
+// optimal control, the replay). CoordinateActuators need none of this: their column is
+// optimalForce on their coordinate.
+#pragma once
+
+#include "model/dynamics.h"
+
+#include <vector>
+
+namespace sinew {
+
+/** The load actuator a applies at unit control (two for a TorqueActuator between two bodies). */
+std::vector<ExternalLoad> bodyActuatorLoads(const BodyActuator& a);
+
+/** Generalised force (nu, full coordinates; reduceGeneralizedForces reduces it) of actuator a at
+ * unit control, at the Workspace's pose (after calcKinematics). */
+Eigen::VectorXd calcBodyActuatorColumn(const Model& model, const Workspace& ws,
+                                       const BodyActuator& a);
+
+/** Coordinates, ascending, whose motion moves a's body (or bodyB): its column is zero elsewhere.
+ * A body welded to ground gives none. */
+std::vector<int> bodyActuatorCoordinates(const Model& model, const BodyActuator& a);
+
+}  // namespace sinew

@@ -1,0 +1,189 @@
+// actuators_test.cpp: the generalised-force columns of PointActuators and TorqueActuators
+// (model/actuators.h) on OpenSim's Gait2354 model (shared/data/gait2354, see its README):
+// hand-computed at a pose with the pelvis unrotated, and at a general pose against the virtual
+// work of the force through central differences of the body's pose (h = 1e-6: truncation
+// ~h²·|∂³p| ≈ 1e-12, rounding ~1e-16/h ≈ 1e-10), and its floating root recognised.
+#include "model/actuators.h"
+#include "model/errors.h"
+#include "model/kinematics.h"
+#include "model/osim_reader.h"
+#include "model/workspace.h"
+
+#include <gtest/gtest.h>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+namespace sinew {
+namespace {
+
+const std::string kGait = std::string(SINEW_SOURCE_DIR) + "/../shared/data/gait2354/";
+
+const Model& gait() {
+  static const std::unique_ptr<Model> model =
+      std::make_unique<Model>(readOsim(kGait + "subject01_simbody.osim"));
+  return *model;
+}
+
+Eigen::VectorXd somePose(const Model& m) {
+  Eigen::VectorXd q = m.defaultQ();
+  for (int j = 0; j < m.nq(); ++j)
+    if (!m.coordinates()[j].locked) q[j] += 0.1 * std::sin(1.0 + 2.3 * j);
+  return q;
+}
+
+BodyActuator point(const Model& m, const Eigen::Vector3d& direction, bool global) {
+  BodyActuator a;
+  a.name = "F";
+  a.segment = m.findSegment("pelvis");
+  a.point = Eigen::Vector3d(-0.0724376, 0, 0);  // gait2354_CMC_Actuators.xml
+  a.direction = direction;
+  a.globalDirection = global;
+  a.optimalForce = 8.0;
+  return a;
+}
+
+TEST(BodyActuators, TheGaitPelvisCustomJointIsTheFloatingRoot) {
+  const Model& m = gait();
+  std::vector<int> expected;
+  for (const char* c :
+       {"pelvis_tilt", "pelvis_list", "pelvis_rotation", "pelvis_tx", "pelvis_ty", "pelvis_tz"})
+    expected.push_back(m.coordinateIndex(c));
+  std::vector<int> root = m.rootCoordinates();
+  std::sort(root.begin(), root.end());
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(root, expected);
+}
+
+TEST(BodyActuators, PointAndTorqueColumnsByHandWithThePelvisUnrotated) {
+  const Model& m = gait();
+  Workspace ws(m);
+  Eigen::VectorXd q = somePose(m);
+  for (const char* c : {"pelvis_tilt", "pelvis_list", "pelvis_rotation"})
+    q[m.coordinateIndex(c)] = 0.0;
+  calcKinematics(m, ws, q, Eigen::VectorXd::Zero(m.nu()));
+  const int tilt = m.coordinateIndex("pelvis_tilt"), list = m.coordinateIndex("pelvis_list"),
+            rot = m.coordinateIndex("pelvis_rotation"), tx = m.coordinateIndex("pelvis_tx"),
+            ty = m.coordinateIndex("pelvis_ty"), tz = m.coordinateIndex("pelvis_tz");
+  // FY: 8 N along ground y at (-0.0724, 0, 0) of the unrotated pelvis: the translation along y
+  // takes 8 N, and the moment about the pelvis origin r × F = (0, 0, -0.0724·8) turns it about z
+  const Eigen::VectorXd fy =
+      calcBodyActuatorColumn(m, ws, point(m, Eigen::Vector3d::UnitY(), true));
+  Eigen::VectorXd expected = Eigen::VectorXd::Zero(m.nu());
+  expected[ty] = 8.0;
+  expected[tilt] = -0.0724376 * 8.0;
+  EXPECT_LT((fy - expected).lpNorm<Eigen::Infinity>(), 1e-12) << fy.transpose();
+  // a torque of 2 N·m about ground x on the pelvis, ground taking the opposite: pelvis_list only
+  BodyActuator mx;
+  mx.type = BodyActuator::Type::Torque;
+  mx.segment = m.findSegment("pelvis");
+  mx.direction = Eigen::Vector3d::UnitX();
+  mx.globalDirection = true;
+  mx.optimalForce = 2.0;
+  expected.setZero();
+  expected[list] = 2.0;
+  EXPECT_LT((calcBodyActuatorColumn(m, ws, mx) - expected).lpNorm<Eigen::Infinity>(), 1e-12);
+  // the same torque between the right femur and the pelvis moves only the right hip: the
+  // pelvis's share cancels, and the femur turns about its hip axes
+  mx.segment = m.findSegment("femur_r");
+  mx.segmentB = m.findSegment("pelvis");
+  const Eigen::VectorXd hip = calcBodyActuatorColumn(m, ws, mx);
+  for (int j : {tilt, list, rot, tx, ty, tz}) EXPECT_NEAR(hip[j], 0.0, 1e-12);
+  EXPECT_GT(std::abs(hip[m.coordinateIndex("hip_adduction_r")]), 0.5);
+  const std::vector<int> hipCoordinates = bodyActuatorCoordinates(m, mx);
+  EXPECT_EQ(hipCoordinates.size(), 9u);  // the pelvis's six and the hip's three
+  for (int j = 0; j < m.nu(); ++j)
+    if (std::find(hipCoordinates.begin(), hipCoordinates.end(), j) == hipCoordinates.end())
+      EXPECT_EQ(hip[j], 0.0) << m.coordinates()[j].name;
+}
+
+TEST(BodyActuators, ColumnsAreTheVirtualWorkOfTheirForcesAtAnyPose) {
+  const Model& m = gait();
+  Workspace ws(m), plus(m), minus(m);
+  const Eigen::VectorXd q = somePose(m);
+  const Eigen::VectorXd u = Eigen::VectorXd::Zero(m.nu());
+  calcKinematics(m, ws, q, u);
+  // a body-frame force on the tibia at a point given in ground, and a body-frame torque on the
+  // left talus against the tibia
+  BodyActuator f = point(m, Eigen::Vector3d(0.3, -1.0, 0.2), false);
+  f.segment = m.findSegment("tibia_l");
+  f.point = Eigen::Vector3d(0.1, 0.5, -0.1);
+  f.pointIsGlobal = true;
+  BodyActuator t;
+  t.type = BodyActuator::Type::Torque;
+  t.segment = m.findSegment("talus_l");
+  t.segmentB = m.findSegment("tibia_l");
+  t.direction = Eigen::Vector3d(0.2, 0.4, 1.0).normalized();
+  t.optimalForce = 3.0;
+  const Eigen::VectorXd cf = calcBodyActuatorColumn(m, ws, f);
+  const Eigen::VectorXd ct = calcBodyActuatorColumn(m, ws, t);
+  const int tib = f.segment, tal = t.segment;
+  // the tibia's material point under the ground point, and the force in ground
+  const Eigen::Vector3d local = ws.R_GB[tib].transpose() * (f.point - ws.p_GB[tib]);
+  const Eigen::Vector3d force = ws.R_GB[tib] * (f.optimalForce * f.direction.normalized());
+  const Eigen::Vector3d torque = ws.R_GB[tal] * (t.optimalForce * t.direction);
+  const double h = 1e-6;
+  for (int j = 0; j < m.nu(); ++j) {
+    Eigen::VectorXd qp = q, qm = q;
+    qp[j] += h;
+    qm[j] -= h;
+    calcKinematics(m, plus, qp, u);
+    calcKinematics(m, minus, qm, u);
+    const Eigen::Vector3d dp =
+        (plus.R_GB[tib] * local + plus.p_GB[tib] - minus.R_GB[tib] * local - minus.p_GB[tib]) /
+        (2 * h);
+    // ω_k of a body: the axial vector of dR/dq Rᵀ
+    auto omega = [&](int b) {
+      const Eigen::Matrix3d W = (plus.R_GB[b] - minus.R_GB[b]) / (2 * h) * ws.R_GB[b].transpose();
+      return Eigen::Vector3d(W(2, 1) - W(1, 2), W(0, 2) - W(2, 0), W(1, 0) - W(0, 1)) / 2;
+    };
+    EXPECT_NEAR(cf[j], force.dot(dp), 1e-7) << m.coordinates()[j].name;
+    EXPECT_NEAR(ct[j], torque.dot(omega(tal) - omega(t.segmentB)), 1e-7) << m.coordinates()[j].name;
+  }
+}
+
+TEST(BodyActuators, TheReaderTakesOpenSimsPropertiesAndDefaults) {
+  std::string osim;
+  {
+    std::ifstream in(kGait + "subject01_simbody.osim");
+    std::stringstream s;
+    s << in.rdbuf();
+    osim = s.str();
+  }
+  const std::string actuators =
+      "<PointActuator name=\"FX\"><body>pelvis</body><point>-0.07 0 0</point>"
+      "<force_is_global>true</force_is_global><optimal_force>4</optimal_force>"
+      "<min_control>-2</min_control></PointActuator>"
+      "<TorqueActuator name=\"MZ\"><socket_bodyA>/bodyset/pelvis</socket_bodyA>"
+      "<socket_bodyB>/ground</socket_bodyB><optimal_force>2</optimal_force></TorqueActuator>";
+  const auto at = osim.find("<Thelen2003Muscle");
+  ASSERT_NE(at, std::string::npos);
+  osim.insert(at, actuators);
+  const Model m(parseOsim(osim, "gait_with_residuals.osim"));
+  ASSERT_EQ(m.bodyActuators().size(), 2u);
+  const BodyActuator& fx = m.bodyActuators()[0];
+  EXPECT_EQ(fx.type, BodyActuator::Type::Point);
+  EXPECT_EQ(fx.segment, m.findSegment("pelvis"));
+  EXPECT_TRUE(fx.globalDirection);
+  EXPECT_FALSE(fx.pointIsGlobal);
+  EXPECT_EQ(fx.direction, Eigen::Vector3d::UnitX());  // OpenSim's default direction
+  EXPECT_EQ(fx.minControl, -2.0);
+  EXPECT_EQ(fx.maxControl, std::numeric_limits<double>::infinity());
+  const BodyActuator& mz = m.bodyActuators()[1];
+  EXPECT_EQ(mz.type, BodyActuator::Type::Torque);
+  EXPECT_EQ(mz.segmentB, -1);                         // ground
+  EXPECT_EQ(mz.direction, Eigen::Vector3d::UnitZ());  // OpenSim's default axis
+  EXPECT_TRUE(mz.globalDirection);                    // torque_is_global defaults to true
+  EXPECT_EQ(mz.optimalForce, 2.0);
+  std::string bad = osim;
+  bad.replace(bad.find("<body>pelvis</body>"), 19, "<body>pelvix</body>");
+  EXPECT_THROW(Model(parseOsim(bad, "bad.osim")), InputError);
+}
+
+}  // namespace
+}  // namespace sinew
