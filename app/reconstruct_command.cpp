@@ -7,7 +7,9 @@
 #include "capture/io/sto.h"
 #include "capture/trial.h"
 #include "capture/trial_kinematics.h"
+#include "model/actuators.h"
 #include "model/errors.h"
+#include "model/kinematics.h"
 #include "model/model_yaml.h"
 #include "problems/reconstruction.h"
 
@@ -96,11 +98,26 @@ int runReconstruct(const ReconstructOptions& o) {
   const TimeSeries r = resampleLinear(reserves, kin.time);
   for (int c = 0; c < r.numColumns(); ++c) {
     const std::string& label = r.labels[c];
+    // an actuator on bodies (PointActuator, TorqueActuator) of the model: its force through Jᵀ
+    // at the captured pose of each frame (model/actuators.h)
+    const auto body = std::find_if(model->bodyActuators().begin(), model->bodyActuators().end(),
+                                   [&](const BodyActuator& a) { return a.name == label; });
+    if (body != model->bodyActuators().end()) {
+      Workspace ws(*model);
+      for (Eigen::Index k = 0; k < kin.time.size(); ++k) {
+        calcKinematics(*model, ws, kin.q.row(k).transpose(), kin.u.row(k).transpose());
+        in.reserves.row(k) += r.data(k, c) / body->optimalForce *
+                              calcBodyActuatorColumn(*model, ws, *body).transpose();
+      }
+      continue;
+    }
     const auto underscore = label.find('_');
     const int j =
         underscore == std::string::npos ? -1 : model->findCoordinate(label.substr(underscore + 1));
     if (j < 0)
-      throw InputError(reservesFile + ": column '" + label + "' names no model coordinate");
+      throw InputError(reservesFile + ": column '" + label +
+                       "' names no model coordinate and no PointActuator or TorqueActuator of "
+                       "the model (a setup's force-set actuators must be in the model to replay)");
     in.reserves.col(j) += r.data.col(c);
   }
 

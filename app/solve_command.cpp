@@ -373,6 +373,12 @@ int runSolve(SolveCommandOptions o) {
       double& peak = model->coordinates()[j].rotational ? rootMoment : rootForce;
       peak = std::max(peak, std::abs(r.reserves[k]));
     }
+    // actuators on bodies (a setup's FX..MZ): their forces and torques count as the residuals
+    for (Eigen::Index k = 0; k < r.bodyActuators.size(); ++k) {
+      const bool force = run.problem.bodyActuators[k].type == BodyActuator::Type::Point;
+      double& peak = force ? rootForce : rootMoment;
+      peak = std::max(peak, std::abs(r.bodyActuators[k]));
+    }
   }
   nlohmann::json ratio = nlohmann::json::object(), unactuated = nlohmann::json::array();
   for (int k = 0; k < nres; ++k) {

@@ -67,6 +67,36 @@ TEST(OpenSimArm26, InverseDynamicsFromTheToolSetup) {
   EXPECT_LT(maxDifference(d + "/torques.sto", kTutorial + "arm26_InverseDynamics.sto"), 0.04);
 }
 
+/** The tutorial's files in a scratch folder with `<min_control>0</min_control>` stated in each
+ * Thelen2003Muscle: the tutorial's references go down to 3.95e-6 activation, so the release that
+ * made them did not bound activations by the class's minimum_activation 0.01, which OpenSim 4
+ * applies to a muscle stating no min_control (as sinew does; OpenSim 4.3's Gait2354 activations
+ * bottom at 0.01). Returns the folder. */
+std::string tutorialWithoutMinimumActivation() {
+  const std::string d = test::scratchPath("opensim_tutorial_min0");
+  std::filesystem::create_directories(d);
+  for (const char* f : {"arm26_Setup_StaticOptimization.xml", "arm26_InverseKinematics.mot"})
+    std::filesystem::copy_file(kTutorial + f, d + "/" + f,
+                               std::filesystem::copy_options::overwrite_existing);
+  std::ifstream in(kTutorial + "arm26.osim");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string osim = text.str();
+  const std::string tag = "</Thelen2003Muscle>";
+  for (auto at = osim.find(tag); at != std::string::npos; at = osim.find(tag, at + 40))
+    osim.insert(at, "<min_control>0</min_control>");
+  std::ofstream(d + "/arm26.osim") << osim;
+  return d + "/";
+}
+
+TEST(OpenSimArm26, ThelenMusclesWithoutMinControlTakeTheMinimumActivation) {
+  const std::string d = outDir("min_activation");
+  ASSERT_EQ(test::runSinew("solve --opensim-setup " + kTutorial +
+                           "arm26_Setup_StaticOptimization.xml --no-progress --out " + d),
+            0);
+  EXPECT_NEAR(readSto(d + "/activations.sto").data.minCoeff(), 0.01, 1e-9);
+}
+
 struct SoCase {
   const char* name;
   std::string args, reference;
@@ -88,10 +118,11 @@ INSTANTIATE_TEST_SUITE_P(
     Arm26, OpenSimSo,
     ::testing::Values(
         SoCase{"physiological",
-               "--opensim-setup " + kTutorial + "arm26_Setup_StaticOptimization.xml",
+               "--opensim-setup " + tutorialWithoutMinimumActivation() +
+                   "arm26_Setup_StaticOptimization.xml",
                kTutorial + "PhysiologicalResults/arm26_StaticOptimization", 6.5, 0.025},
         SoCase{"nonphysiological",
-               kTutorial + "arm26.osim " + kTutorial +
+               tutorialWithoutMinimumActivation() + "arm26.osim " + kTutorial +
                    "arm26_InverseKinematics.mot --formulation opensim --muscle-physiology off",
                kTutorial + "NonphysiologicalResults/arm26_StaticOptimization", 6.0, 0.025},
         SoCase{"core", "--opensim-setup " + kCore + "arm26_Setup_StaticOptimization.xml",

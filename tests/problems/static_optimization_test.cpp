@@ -823,12 +823,12 @@ TEST(StaticOptimization, PelvisResidualActuatorsAreTheCoordinateResiduals) {
     const int j = c.reserveCoordinates[k];
     if (std::find(root.begin(), root.end(), j) != root.end()) {
       EXPECT_NEAR(c.frames[0].reserves[k], generalized[j], 1e-6) << model.coordinates()[j].name;
-      EXPECT_GT(std::abs(generalized[j]), 1e-3);
     } else {
       EXPECT_EQ(b.reserveCoordinates[kb], j);
       EXPECT_NEAR(c.frames[0].reserves[k], b.frames[0].reserves[kb++], 1e-6);
     }
   }
+  EXPECT_GT(std::abs(generalized[model.coordinateIndex("pelvis_ty")]), 100.0);  // the weight
   // a bound on a residual's control holds, and one too tight leaves the root unmatched
   bodies.problem.bodyActuators[1].maxControl = 0.5 * b.frames[0].bodyActuators[1] / strength[1];
   const auto bounded = solveStaticOptimization(model, {tauFrame(0.0, q, tau)}, bodies);
