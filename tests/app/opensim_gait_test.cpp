@@ -23,10 +23,10 @@ namespace fs = std::filesystem;
 const std::string kGait = std::string(SINEW_SOURCE_DIR) + "/../shared/data/gait2354/";
 const std::string kOpenSim = kGait + "opensim-4.3/";
 // measured maxima, rounded up (results/opensim/gait2354.md)
-constexpr double kIdLevel = 0.05;        // N·m or N, the target
-constexpr double kResidualLevel = 10.0;  // N or N·m
-constexpr double kForceLevel = 20.0;     // N
-constexpr double kActivationLevel = 0.03;
+constexpr double kIdLevel = 0.05;          // N·m or N, the target; measured 0.030 (pelvis_ty)
+constexpr double kResidualLevel = 0.05;    // N or N·m; measured 0.030 (FY)
+constexpr double kForceLevel = 7.0;        // N; measured 6.52 (med_gas_l, peak 2506 N)
+constexpr double kActivationLevel = 0.01;  // measured 0.0067
 
 /** Largest |ours − reference| per column both have, at matching times (1e-4 s). */
 double maxDifference(const std::string& ours, const std::string& reference,

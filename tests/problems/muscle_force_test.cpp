@@ -6,9 +6,13 @@
 #include "model/kinematics.h"
 #include "model/moment_arms.h"
 #include "model/muscle_mechanics.h"
+#include "model/osim_reader.h"
 #include "tests/support/test_models.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
 
 namespace sinew {
 namespace {
@@ -80,6 +84,51 @@ TEST(MuscleForce, LinearIsThePaperModelAndHillIsBounded) {
   }
   EXPECT_EQ(parseMuscleModel("hill"), MuscleModel::Hill);
   EXPECT_THROW(parseMuscleModel("spring"), InputError);
+}
+
+}  // namespace
+}  // namespace sinew
+
+namespace sinew {
+namespace {
+
+// OpenSim 4.x's Millard2012EquilibriumMuscle in static optimisation hands its pennation model the
+// normalised fibre length: sin α = l_opt sin α_opt / l̃ instead of / l_f. On the 18-muscle
+// Rajagopal model (shared/data/emg_walking, pennated Millard muscles of centimetre fibres) the
+// force coefficient then carries cos α ≈ 1 where the true pennation gives cos α_true, so the two
+// coefficients differ by exactly that ratio.
+TEST(MuscleForce, OpenSimsMillardPennationUsesTheNormalisedFibreLength) {
+  const Model model(readOsim(std::string(SINEW_SOURCE_DIR) +
+                             "/../shared/data/emg_walking/moco-emg-tracking/"
+                             "subject_walk_armless_18musc.osim"));
+  Workspace ws(model);
+  calcKinematics(model, ws, model.defaultQ(), Eigen::VectorXd::Zero(model.nu()));
+  calcMuscleKinematics(model, ws);
+  const auto curves =
+      std::make_shared<const MillardCurves>(MillardActiveForceLength(), MillardForceVelocity());
+  std::vector<OpenSimMuscleCurves> truePennation(model.nm()), opensim;
+  for (OpenSimMuscleCurves& c : truePennation) c.millard = curves;
+  opensim = truePennation;
+  for (OpenSimMuscleCurves& c : opensim) c.normalizedLengthPennation = true;
+  Eigen::VectorXd a, b, p;
+  calcMuscleForceCoefficients(model, ws, MuscleModel::OpenSim, a, p, truePennation);
+  calcMuscleForceCoefficients(model, ws, MuscleModel::OpenSim, b, p, opensim);
+  const Muscles& m = model.muscles();
+  int pennated = 0;
+  for (int i = 0; i < model.nm(); ++i) {
+    const RigidTendonFiber f =
+        rigidTendonFiber(ws.muscleLength[i], ws.muscleSpeed[i], m.optimalFiberLength[i],
+                         m.tendonSlackLength[i], m.pennationAngle[i]);
+    const double sine = m.optimalFiberLength[i] * std::sin(m.pennationAngle[i]) /
+                        (f.length / m.optimalFiberLength[i]);
+    EXPECT_NEAR(a[i] / b[i], f.cosPennation / std::sqrt(1.0 - sine * sine), 1e-12) << m.names[i];
+    EXPECT_GT(std::sqrt(1.0 - sine * sine), 0.999) << m.names[i];  // next to no pennation
+    if (m.pennationAngle[i] > 0.1) {
+      ++pennated;
+      EXPECT_LT(a[i] / b[i], 0.999) << m.names[i];
+    }
+  }
+  EXPECT_GT(pennated, 3);
 }
 
 }  // namespace
