@@ -121,7 +121,7 @@ void readForceSet(const std::string& path, OpenSimSetup& s) {
     }
     // OpenSim 3.x switches a force off with isDisabled, 4.x with appliesForce
     if (childText(e, "isDisabled") == "true" || childText(e, "appliesForce") == "false") {
-      s.warnings.push_back(what + " is disabled: not an actuator of the problem");
+      s.warnings.push_back(what + " is disabled: not a reserve");
       continue;
     }
     SetupActuator a;
