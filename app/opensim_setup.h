@@ -3,10 +3,10 @@
 // InverseDynamicsTool: model file, coordinates file, external loads file, time range, coordinate
 // low-pass cut-off, activation exponent, use_muscle_physiology, and extra force set files whose
 // CoordinateActuators are reserves (coordinate, optimal_force) and whose PointActuators and
-// TorqueActuators are residuals (OpenSim's FX..MZ), with OpenSim's defaults. Paths are resolved against the
-// setup file's folder. Settings that change OpenSim's result but that sinew does not honour are
-// named in `warnings`; malformed XML or a missing model or coordinates file is an InputError.
-// Not here: running the tools (solve_command.cpp, id_command.cpp).
+// TorqueActuators are residuals (OpenSim's FX..MZ), with OpenSim's defaults. Paths are resolved
+// against the setup file's folder. Settings that change OpenSim's result but that sinew does not
+// honour are named in `warnings`; malformed XML or a missing model or coordinates file is an
+// InputError. Not here: running the tools (solve_command.cpp, id_command.cpp).
 #pragma once
 
 #include "model/model.h"

@@ -10,14 +10,15 @@
 // the 3.x Schutte1993Muscle and Delp1990Muscle, with those parameters and a warning), PathPoint,
 // ConditionalPathPoint, MovingPathPoint, WrapCylinder, WrapSphere, WrapEllipsoid,
 // CoordinateActuator, PointActuator and TorqueActuator (ModelDescription::bodyActuators, with
-// OpenSim's defaults: direction x, axis z, torque_is_global true), SpringGeneralizedForce and CoordinateLimitForce (passive
-// ModelDescription::coordinateForces, applied with the joint springs; a CoordinateLimitForce on a
-// rotational coordinate converts its degrees, N·m/degree and N·m/(degree/s) to SI; every property
-// but its compute_dissipation_energy is required), Marker, CoordinateCouplerConstraint with one
-// independent
-// coordinate (ModelDescription::couplings; other constraint types are refused, disabled ones
-// skipped with a warning). Muscles' min_control and max_control become their activation bounds
-// (clamped to [0, 1]), CoordinateActuators keep theirs. Every property an object omits is taken
+// OpenSim's defaults: direction x, axis z, torque_is_global true), SpringGeneralizedForce and
+// CoordinateLimitForce (passive ModelDescription::coordinateForces, applied with the joint
+// springs; a CoordinateLimitForce on a rotational coordinate converts its degrees, N·m/degree and
+// N·m/(degree/s) to SI; every property but its compute_dissipation_energy is required), Marker,
+// CoordinateCouplerConstraint with one independent coordinate (ModelDescription::couplings; other
+// constraint types are refused, disabled ones skipped with a warning). Muscles' min_control and
+// max_control become their activation bounds (clamped to [0, 1]; a Thelen2003Muscle or
+// Millard2012EquilibriumMuscle stating no min_control takes 0.01, its minimum_activation default,
+// as OpenSim 4 builds it), CoordinateActuators keep theirs. Every property an object omits is taken
 // from the <defaults> object of its type (3.x files: OpenSim builds each object from it), else
 // from OpenSim's built-in default: 0 for offsets, locations, mass center, inertia products and
 // default_value, false for locked and clamped, pennation 0, max_contraction_velocity 10, control
