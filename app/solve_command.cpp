@@ -57,11 +57,12 @@ StaticOptimizationRunOptions makeRunOptions(const SolveCommandOptions& o) {
 }
 
 void warnActuatorsUnused(const Model& model, const std::string& command) {
-  if (model.actuators().empty()) return;
+  if (model.actuators().empty() && model.bodyActuators().empty()) return;
   std::string names;
   for (const CoordinateActuator& a : model.actuators())
     names += (names.empty() ? "" : ", ") + a.name;
-  std::cerr << "warning: " << command << " does not use the model's CoordinateActuators (" << names
+  for (const BodyActuator& a : model.bodyActuators()) names += (names.empty() ? "" : ", ") + a.name;
+  std::cerr << "warning: " << command << " does not use the model's actuators (" << names
             << "): sinew's reserves on every coordinate (--reserves) take their place"
             << (command == "sinew solve" ? "; --formulation opensim uses them" : "") << "\n";
 }

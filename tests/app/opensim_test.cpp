@@ -234,8 +234,7 @@ TEST(OpenSimSolve, SinewFormulationNamesTheActuatorsItDoesNotUse) {
                            &log),
             0)
       << log;
-  EXPECT_NE(log.find("does not use the model's CoordinateActuators (x_reserve)"), std::string::npos)
-      << log;
+  EXPECT_NE(log.find("does not use the model's actuators (x_reserve)"), std::string::npos) << log;
 }
 
 // The opensim-core Millard reference predates OpenSim 4's ActiveForceLengthCurve defaults: with
