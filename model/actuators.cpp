@@ -12,14 +12,14 @@ std::vector<ExternalLoad> bodyActuatorLoads(const BodyActuator& a) {
   l.segment = a.segment;
   l.forceFrame = a.globalDirection ? -1 : a.segment;
   if (a.type == BodyActuator::Type::Point) {
-    l.force = a.optimalForce * a.direction;
+    l.force = a.optimalForce * a.direction.normalized();  // OpenSim's UnitVec3 of it
     l.point = a.point;
     l.pointFrame = a.pointIsGlobal ? -1 : a.segment;
     loads.push_back(l);
     return loads;
   }
   // a pure torque: where it acts does not matter, so the point stays at the body's origin
-  l.torque = a.optimalForce * a.direction;
+  l.torque = a.optimalForce * a.direction.normalized();
   l.pointFrame = a.segment;
   loads.push_back(l);
   if (a.segmentB >= 0) {

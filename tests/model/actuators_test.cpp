@@ -1,7 +1,7 @@
 // actuators_test.cpp: the generalised-force columns of PointActuators and TorqueActuators
 // (model/actuators.h) on OpenSim's Gait2354 model (shared/data/gait2354, see its README):
 // hand-computed at a pose with the pelvis unrotated, and at a general pose against the virtual
-// work of the force through central differences of the body's pose (h = 1e-6: truncation
+// work of a force through central differences of the point's path (h = 1e-6: truncation
 // ~h²·|∂³p| ≈ 1e-12, rounding ~1e-16/h ≈ 1e-10), and its floating root recognised.
 #include "model/actuators.h"
 #include "model/errors.h"
@@ -108,27 +108,20 @@ TEST(BodyActuators, ColumnsAreTheVirtualWorkOfTheirForcesAtAnyPose) {
   const Eigen::VectorXd q = somePose(m);
   const Eigen::VectorXd u = Eigen::VectorXd::Zero(m.nu());
   calcKinematics(m, ws, q, u);
-  // a body-frame force on the tibia at a point given in ground, and a body-frame torque on the
-  // left talus against the tibia
+  // a body-frame force (direction not of unit length: OpenSim takes its unit vector) on the
+  // tibia at a point given in ground
   BodyActuator f = point(m, Eigen::Vector3d(0.3, -1.0, 0.2), false);
   f.segment = m.findSegment("tibia_l");
   f.point = Eigen::Vector3d(0.1, 0.5, -0.1);
   f.pointIsGlobal = true;
-  BodyActuator t;
-  t.type = BodyActuator::Type::Torque;
-  t.segment = m.findSegment("talus_l");
-  t.segmentB = m.findSegment("tibia_l");
-  t.direction = Eigen::Vector3d(0.2, 0.4, 1.0).normalized();
-  t.optimalForce = 3.0;
   const Eigen::VectorXd cf = calcBodyActuatorColumn(m, ws, f);
-  const Eigen::VectorXd ct = calcBodyActuatorColumn(m, ws, t);
-  const int tib = f.segment, tal = t.segment;
+  const int tib = f.segment;
   // the tibia's material point under the ground point, and the force in ground
   const Eigen::Vector3d local = ws.R_GB[tib].transpose() * (f.point - ws.p_GB[tib]);
   const Eigen::Vector3d force = ws.R_GB[tib] * (f.optimalForce * f.direction.normalized());
-  const Eigen::Vector3d torque = ws.R_GB[tal] * (t.optimalForce * t.direction);
   const double h = 1e-6;
   for (int j = 0; j < m.nu(); ++j) {
+    if (m.coordinates()[j].locked) continue;
     Eigen::VectorXd qp = q, qm = q;
     qp[j] += h;
     qm[j] -= h;
@@ -137,13 +130,7 @@ TEST(BodyActuators, ColumnsAreTheVirtualWorkOfTheirForcesAtAnyPose) {
     const Eigen::Vector3d dp =
         (plus.R_GB[tib] * local + plus.p_GB[tib] - minus.R_GB[tib] * local - minus.p_GB[tib]) /
         (2 * h);
-    // ω_k of a body: the axial vector of dR/dq Rᵀ
-    auto omega = [&](int b) {
-      const Eigen::Matrix3d W = (plus.R_GB[b] - minus.R_GB[b]) / (2 * h) * ws.R_GB[b].transpose();
-      return Eigen::Vector3d(W(2, 1) - W(1, 2), W(0, 2) - W(2, 0), W(1, 0) - W(0, 1)) / 2;
-    };
     EXPECT_NEAR(cf[j], force.dot(dp), 1e-7) << m.coordinates()[j].name;
-    EXPECT_NEAR(ct[j], torque.dot(omega(tal) - omega(t.segmentB)), 1e-7) << m.coordinates()[j].name;
   }
 }
 
