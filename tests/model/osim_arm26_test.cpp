@@ -62,7 +62,9 @@ TEST(Arm26Layouts, ActivationBoundsComeFromTheControlBounds) {
     EXPECT_TRUE((model->muscles().maxActivation.array() == 1.0).all()) << file;
   }
   const auto tutorial = loadModel(kTutorial + "arm26.osim");
-  EXPECT_TRUE((tutorial->muscles().minActivation.array() == 0.0).all());
+  // the tutorial's Thelen2003Muscles state no min_control: OpenSim 4 gives them their
+  // minimum_activation default 0.01
+  EXPECT_TRUE((tutorial->muscles().minActivation.array() == 0.01).all());
 }
 
 TEST_P(Arm26, MomentArmsMatchFiniteDifferencesOverTheMotionRange) {

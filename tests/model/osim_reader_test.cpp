@@ -632,7 +632,7 @@ TEST(OsimReader, V3PropertiesInNeitherPlaceTakeTheBuiltInDefaultOrAreRefused) {
   const Muscles& m = model.muscles();
   EXPECT_EQ(m.pennationAngle[0], 0.0);
   EXPECT_EQ(m.maxContractionVelocity[0], 10.0);
-  EXPECT_EQ(m.minActivation[0], 0.0);
+  EXPECT_EQ(m.minActivation[0], 0.01);  // a Thelen2003Muscle's minimum_activation default
   EXPECT_EQ(m.maxActivation[0], 1.0);
   EXPECT_EQ(m.points[0].position, Eigen::Vector3d::Zero());
   EXPECT_EQ(model.actuators()[0].optimalForce, 1.0);
