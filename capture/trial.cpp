@@ -242,6 +242,12 @@ void checkTimeRange(const Trial& trial, const std::string& where) {
 
 TimeSeries modelCoordinates(TimeSeries raw, const Model& model, const std::string& file,
                             std::vector<std::string>* warnings) {
+  for (auto h = raw.header.begin(); h != raw.header.end(); ++h)
+    if (h->first == kDroppedRowKey) {
+      if (warnings) warnings->push_back(h->second);
+      raw.header.erase(h);
+      break;
+    }
   if (!raw.findHeader("inDegrees")) {
     raw.inDegrees = true;
     if (warnings)
