@@ -133,4 +133,11 @@ void writeTable(std::ostream& out, const TimeSeries& series, char separator) {
   }
 }
 
+double unitsPerMetre(const std::string& units, const std::string& where) {
+  if (units == "mm") return 1e3;
+  if (units == "cm") return 1e2;
+  if (units == "m") return 1.0;
+  throw InputError(where + ": units must be mm, cm or m, got '" + units + "'");
+}
+
 }  // namespace sinew::io_detail

@@ -40,6 +40,10 @@ void writeTable(std::ostream& out, const TimeSeries& series, char separator);
 std::string nearestNames(const std::string& name, const std::vector<std::string>& candidates,
                          int count = 3);
 
+// Length units per metre for "mm", "cm" and "m" (readers divide by it: exact for 1000 and 100,
+// unlike multiplying by 1e-3); InputError starting with `where` for any other unit.
+double unitsPerMetre(const std::string& units, const std::string& where);
+
 // Throw InputError naming the path when the file cannot be opened.
 std::ifstream openForReading(const std::string& path);
 std::ofstream openForWriting(const std::string& path);

@@ -32,14 +32,7 @@ int MarkerSeries::marker(const std::string& name) const {
 namespace {
 
 using io_detail::trim;
-
-// File units per metre; readers divide by it (exact for 1000 and 100, unlike multiplying by 1e-3).
-double unitsPerMetre(const std::string& units, const std::string& where) {
-  if (units == "mm") return 1e3;
-  if (units == "cm") return 1e2;
-  if (units == "m") return 1.0;
-  throw InputError(where + ": units must be mm, cm or m, got '" + units + "'");
-}
+using io_detail::unitsPerMetre;
 
 }  // namespace
 
@@ -183,9 +176,7 @@ MarkerSeries readTrc(const std::string& path, const TrcReadOptions& options) {
 void writeTrc(std::ostream& out, const MarkerSeries& markers, const std::string& units,
               const std::string& fileName) {
   const std::string what = "writeTrc '" + fileName + "'";
-  if (units != "mm" && units != "m") {
-    throw InputError(what + ": units must be mm or m, got '" + units + "'");
-  }
+  const double scale = unitsPerMetre(units, what);
   const int nf = markers.numFrames(), nm = markers.numMarkers();
   if (markers.positions.rows() != nf || markers.positions.cols() != 3 * nm) {
     std::ostringstream msg;
@@ -205,7 +196,6 @@ void writeTrc(std::ostream& out, const MarkerSeries& markers, const std::string&
       throw InputError(what + ": infinite position at frame " + std::to_string(i + 1));
     }
   }
-  const double scale = units == "mm" ? 1e3 : 1.0;
   const std::string rate = io_detail::formatDouble(markers.rate);
   out << "PathFileType\t4\t(X/Y/Z)\t" << fileName << "\n"
       << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"

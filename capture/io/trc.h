@@ -47,8 +47,9 @@ MarkerSeries parseTrc(std::istream& in, const std::string& source,
                       const TrcReadOptions& options = {});
 
 // Writes the five header lines and one line per frame (frames numbered from 1), positions converted
-// to `units` ("mm" or "m"); NaN coordinates are written blank. Throws InputError on inconsistent
-// sizes, non-increasing or non-finite time, infinite positions, rate <= 0 or other units.
+// to `units` ("mm", "cm" or "m"); NaN coordinates are written blank. Throws InputError on
+// inconsistent sizes, non-increasing or non-finite time, infinite positions, rate <= 0 or other
+// units.
 void writeTrc(const std::string& path, const MarkerSeries& markers,
               const std::string& units = "mm");
 void writeTrc(std::ostream& out, const MarkerSeries& markers, const std::string& units = "mm",
