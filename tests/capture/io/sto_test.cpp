@@ -78,6 +78,10 @@ const std::map<std::string, Expected> kFiles = {
     {"emg_walking/moco-emg-tracking/coordinates.mot", {238, 40, true}},
     {"emg_walking/moco-emg-tracking/grf.mot", {4778, 19, false}},
     {"emg_walking/rajagopal-raw/grf_walk.mot", {4778, 19, false}},
+    // OpenSim's readings of walking2.c3d (every 100th / 1000th analog sample)
+    {"c3d/std_walking2_grfs.sto", {101, 19, false}},
+    {"c3d/std_cop_walking2_grfs.sto", {101, 19, false}},
+    {"c3d/std_walking2_analog.sto", {11, 13, false}},
 };
 
 TEST(Sto, SharedDataFolderExists) {
