@@ -1,6 +1,6 @@
 // id_command.cpp: `sinew id MODEL KINEMATICS --out DIR [--lowpass HZ] [--external-loads FILE]`
 // and `sinew id --opensim-setup SETUP.xml --out DIR`: inverse dynamics alone.
-// KINEMATICS is a bare .mot/.sto/.trc (capture/opensim_data.h; coordinates, or the markers'
+// KINEMATICS is a bare .mot/.sto/.trc/.c3d (capture/opensim_data.h; coordinates, or the markers'
 // inverse kinematics, filtered as OpenSim filters them) or a trial manifest
 // (capture/trial_kinematics.h). Writes DIR/torques.sto with OpenSim's column names
 // (<coordinate>_moment or _force) and DIR/summary.json; setup and data warnings go to stderr.
@@ -66,7 +66,7 @@ int runId(IdCommandOptions o) {
   } else {
     if (!o.externalLoads.empty())
       throw InputError(
-          "--external-loads goes with a bare .mot/.sto/.trc; a trial manifest names "
+          "--external-loads goes with a bare .mot/.sto/.trc/.c3d; a trial manifest names "
           "its own loads");
     kin = calcTrialKinematics(*model, loadTrial(o.kinematics, *model), ko);
     filter = "sinew";
@@ -115,7 +115,7 @@ void registerIdCommands(CLI::App& app) {
       "id", "Inverse dynamics of a motion: generalised forces per coordinate (torques.sto)");
   cmd->add_option("MODEL", o->model, "built-in model name or model file (.yaml, .osim)");
   cmd->add_option("KINEMATICS", o->kinematics,
-                  "coordinates (.mot/.sto), markers (.trc) or a trial manifest");
+                  "coordinates (.mot/.sto), markers (.trc, .c3d) or a trial manifest");
   cmd->add_option("--out", o->out, "output directory")->required();
   cmd->add_option("--lowpass", o->lowpass,
                   "zero-lag low-pass of the coordinates, Hz (default 6; 0 = off)");

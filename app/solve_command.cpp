@@ -185,7 +185,7 @@ int runSolve(SolveCommandOptions o) {
   const bool bare = isOpenSimDataFile(o.trial);
   if (!bare && !o.externalLoads.empty())
     throw InputError(
-        "--external-loads goes with a bare .mot/.sto/.trc; a trial manifest names "
+        "--external-loads goes with a bare .mot/.sto/.trc/.c3d; a trial manifest names "
         "its own loads");
   const Trial trial = bare ? loadOpenSimTrial(o.trial, o.externalLoads, *model, &dataWarnings)
                            : loadTrial(o.trial, *model);
@@ -411,8 +411,9 @@ void registerSolveCommands(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "solve", "Static optimisation of a trial: muscle activations and forces, frame by frame");
   cmd->add_option("MODEL", o->model, "built-in model name or model file");
-  cmd->add_option("TRIAL", o->trial,
-                  "built-in trial (demo), trial manifest or its folder, or a bare .mot/.sto/.trc");
+  cmd->add_option(
+      "TRIAL", o->trial,
+      "built-in trial (demo), trial manifest or its folder, or a bare .mot/.sto/.trc/.c3d");
   cmd->add_option("--out", o->out, "output directory")->required();
   addProblemOptions(cmd, *o);
   cmd->add_option("--reserves", o->reserves, "on|off: reserve actuators on every coordinate");

@@ -140,18 +140,19 @@ ExternalLoadsFile readExternalLoads(const std::string& path) {
 
 bool isOpenSimDataFile(const std::string& path) {
   const std::string ext = lower(fs::path(path).extension().string());
-  return ext == ".mot" || ext == ".sto" || ext == ".trc";
+  return ext == ".mot" || ext == ".sto" || ext == ".trc" || ext == ".c3d";
 }
 
 Trial loadOpenSimTrial(const std::string& dataPath, const std::string& externalLoadsPath,
                        const Model& model, std::vector<std::string>* warnings) {
   if (!isOpenSimDataFile(dataPath))
-    throw InputError(dataPath + ": expected a .mot, .sto or .trc file");
+    throw InputError(dataPath + ": expected a .mot, .sto, .trc or .c3d file");
   // loads and markers through the manifest loader, so they are checked as a manifest's are
   TrialManifest m;
   m.file = dataPath;
   m.name = fs::path(dataPath).stem().string();
-  const bool markers = lower(fs::path(dataPath).extension().string()) == ".trc";
+  const std::string ext = lower(fs::path(dataPath).extension().string());
+  const bool markers = ext == ".trc" || ext == ".c3d";  // a .c3d's markers (its loads: a manifest)
   if (markers) m.markers = dataPath;
   if (!externalLoadsPath.empty()) {
     const ExternalLoadsFile loads = readExternalLoads(externalLoadsPath);

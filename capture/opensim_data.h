@@ -35,10 +35,10 @@ ExternalLoadsFile parseExternalLoads(const std::string& xml, const std::string& 
 /** Reads and parses an ExternalLoads .xml file. */
 ExternalLoadsFile readExternalLoads(const std::string& path);
 
-/** True when path ends in .mot, .sto or .trc (a bare data file rather than a trial manifest). */
+/** True when path ends in .mot, .sto, .trc or .c3d (a bare data file rather than a manifest). */
 bool isOpenSimDataFile(const std::string& path);
 
-/** A Trial from a bare .mot/.sto (coordinates) or .trc (markers) file and, when
+/** A Trial from a bare .mot/.sto (coordinates), .trc or .c3d (markers) file and, when
  * externalLoadsPath is not empty, an ExternalLoads .xml. Coordinates map to the model by name;
  * locked coordinates missing from the file take their default, other missing ones are an
  * InputError naming them. Notes (e.g. "no inDegrees in the header: read as degrees") are appended

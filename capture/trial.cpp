@@ -4,6 +4,7 @@
 
 #include "capture/accelerometers.h"
 #include "capture/demo_trial.h"
+#include "capture/io/c3d_tables.h"
 #include "capture/io/sto.h"
 #include "capture/io/text_fields.h"
 #include "model/errors.h"
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -88,12 +90,28 @@ std::string listNames(const std::vector<std::string>& names, size_t limit = 12) 
   return out;
 }
 
-/** Reads each .sto once, however many loads name it. */
+bool isC3d(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".c3d";
+}
+
+/** Reads each .sto once, however many loads name it; a .c3d gives its force plates as
+ * c3dGroundReactions (forces at the centre of pressure). */
 class StoCache {
  public:
   const TimeSeries& get(const std::string& path) {
     auto it = m_files.find(path);
-    if (it == m_files.end()) it = m_files.emplace(path, readSto(path)).first;
+    if (it == m_files.end()) {
+      TimeSeries table;
+      if (isC3d(path)) {
+        const C3dData data = readC3d(path);
+        table = c3dGroundReactions(data, readForcePlates(data));
+      } else {
+        table = readSto(path);
+      }
+      it = m_files.emplace(path, std::move(table)).first;
+    }
     return it->second;
   }
 
@@ -121,7 +139,7 @@ TimeSeries loadCoordinates(const std::string& file, const Model& model) {
 }
 
 MarkerSeries loadMarkers(const std::string& file, const Model& model) {
-  MarkerSeries m = readTrc(file, TrcReadOptions{true});
+  MarkerSeries m = isC3d(file) ? c3dMarkers(readC3d(file)) : readTrc(file, TrcReadOptions{true});
   int matched = 0;
   for (const Marker& mk : model.markers()) matched += m.findMarker(mk.name) >= 0 ? 1 : 0;
   if (matched == 0) {
@@ -134,8 +152,48 @@ MarkerSeries loadMarkers(const std::string& file, const Model& model) {
   return m;
 }
 
-TimeSeries loadAccelerometers(const std::string& file, const Model& model) {
-  const TimeSeries raw = readSto(file);
+// m/s² per unit of an accelerometer channel (ANALOG:UNITS of a .c3d; blank: m/s²).
+double accelerationUnit(const std::string& units, const std::string& where) {
+  std::string u;
+  for (char c : units)
+    if (c != ' ' && c != '^' && c != '*') u += c;
+  if (u.empty() || u == "m/s2" || u == "m/s/s" || u == "ms-2") return 1.0;
+  if (u == "mm/s2") return 1e-3;
+  if (u == "g" || u == "G") return 9.80665;  // standard gravity
+  throw InputError(where + ": accelerometer units '" + units + "' (expected m/s^2, mm/s^2 or g)");
+}
+
+// The table of a {file, channels} accelerometer entry: columns renamed to the model's channels,
+// in m/s² from the .c3d's ANALOG:UNITS (a .sto is taken as m/s²).
+TimeSeries mappedAccelerometers(const std::string& file,
+                                const std::vector<std::pair<std::string, std::string>>& channels) {
+  C3dData c3d;
+  TimeSeries raw;
+  if (isC3d(file)) {
+    c3d = readC3d(file);
+    raw = c3dAnalog(c3d);
+  } else {
+    raw = readSto(file);
+  }
+  TimeSeries out;
+  out.name = raw.name;
+  out.time = raw.time;
+  out.data.resize(raw.numSamples(), static_cast<Eigen::Index>(channels.size()));
+  for (size_t k = 0; k < channels.size(); ++k) {
+    const auto& [channel, column] = channels[k];
+    const int c = requireColumn(raw, file, column, "accelerometer channel '" + channel + "'");
+    const double unit = isC3d(file) ? accelerationUnit(c3d.analogUnits[c],
+                                                       file + ": ANALOG:UNITS of '" + column + "'")
+                                    : 1.0;
+    out.labels.push_back(channel);
+    out.data.col(static_cast<Eigen::Index>(k)) = raw.data.col(c) * unit;
+  }
+  return out;
+}
+
+TimeSeries loadAccelerometers(const std::string& file, const Model& model,
+                              const std::vector<std::pair<std::string, std::string>>& channels) {
+  const TimeSeries raw = channels.empty() ? readSto(file) : mappedAccelerometers(file, channels);
   const std::vector<std::string> channels = accelerometerChannelNames(model);
   for (const std::string& label : raw.labels) {
     if (std::find(channels.begin(), channels.end(), label) == channels.end())
@@ -164,11 +222,65 @@ TimeSeries loadAccelerometers(const std::string& file, const Model& model) {
   return out;
 }
 
-TrialLoad loadExternalLoad(const ExternalLoadSpec& spec, const Model& model, StoCache& cache) {
+/** The foot segment whose model markers (in markers) are closest, on average, to the load's point
+ * while the load is on, among the segments named like a foot (calcn, calcaneus, foot: a heel
+ * segment, so the toes of the same foot do not compete with it). */
+int findFootOverLoad(const TrialLoad& load, const MarkerSeries& markers, const Model& model,
+                     const std::string& where) {
+  if (markers.numFrames() == 0) {
+    throw InputError(where + ": 'segment: auto' needs the trial's markers to find the foot");
+  }
+  int best = -1;
+  double bestDistance = std::numeric_limits<double>::infinity();
+  std::vector<std::string> candidates;
+  for (int s = 0; s < static_cast<int>(model.segments().size()); ++s) {
+    const std::string& name = model.segments()[s].name;
+    bool foot = false;
+    for (const char* word : {"calcn", "calcaneus", "foot"}) {
+      foot = foot || name.find(word) != std::string::npos;
+    }
+    if (!foot) continue;
+    candidates.push_back(name);
+    std::vector<int> columns;
+    for (const Marker& mk : model.markers()) {
+      const int c = mk.segment == s ? markers.findMarker(mk.name) : -1;
+      if (c >= 0) columns.push_back(c);
+    }
+    double sum = 0.0;
+    int count = 0;
+    for (Eigen::Index i = 0; i < load.time.size(); ++i) {
+      if (load.data.row(i).head<3>().norm() == 0.0) continue;  // unloaded
+      // the marker frame nearest in time
+      const double t = load.time(i);
+      const Eigen::Index f = std::min<Eigen::Index>(
+          markers.numFrames() - 1,
+          std::max<Eigen::Index>(0, std::lround((t - markers.time(0)) * markers.rate)));
+      for (int c : columns) {
+        const Eigen::Vector3d p = markers.positions.block<1, 3>(f, 3 * c).transpose();
+        if (!p.allFinite()) continue;
+        sum += (p - load.data.row(i).segment<3>(3).transpose()).norm();
+        ++count;
+      }
+    }
+    if (count > 0 && sum / count < bestDistance) {
+      bestDistance = sum / count;
+      best = s;
+    }
+  }
+  if (best < 0) {
+    throw InputError(where + ": 'segment: auto' found no loaded sample with markers of a foot " +
+                     "segment (" +
+                     (candidates.empty() ? "the model has none" : listNames(candidates)) + ")");
+  }
+  return best;
+}
+
+TrialLoad loadExternalLoad(const ExternalLoadSpec& spec, const Model& model, StoCache& cache,
+                           const MarkerSeries& markers) {
   const TimeSeries& ts = cache.get(spec.file);
   TrialLoad load;
   load.name = spec.name;
-  load.segment = model.findSegment(spec.segment);
+  load.segment = spec.segment == "auto" ? 0 : model.findSegment(spec.segment);
   if (load.segment < 0) {
     std::vector<std::string> names;
     for (const Segment& s : model.segments()) names.push_back(s.name);
@@ -198,11 +310,15 @@ TrialLoad loadExternalLoad(const ExternalLoadSpec& spec, const Model& model, Sto
       load.data.col(6 + a) = ts.data.col(requireColumn(ts, spec.file, spec.torque[a], what));
   }
   requireSamples(ts.numSamples(), 2, spec.file);
+  if (spec.segment == "auto") {
+    load.segment =
+        findFootOverLoad(load, markers, model, spec.file + ": external load '" + spec.name + "'");
+  }
   return load;
 }
 
 TimeSeries loadEmg(const EmgSpec& spec, const Model& model) {
-  const TimeSeries raw = readSto(spec.file);
+  const TimeSeries raw = isC3d(spec.file) ? c3dAnalog(readC3d(spec.file)) : readSto(spec.file);
   TimeSeries out;
   out.name = raw.name;
   out.time = raw.time;
@@ -298,7 +414,19 @@ TrialManifest parseTrialManifest(const std::string& text, const std::string& fil
   if (root["model"]) m.model = r.string(root["model"], "model");
   if (root["coordinates"]) m.coordinates = r.path(root["coordinates"], "coordinates");
   if (root["markers"]) m.markers = r.path(root["markers"], "markers");
-  if (root["accelerometers"]) m.accelerometers = r.path(root["accelerometers"], "accelerometers");
+  if (const YAML::Node acc = root["accelerometers"]) {
+    if (acc.IsMap()) {  // {file, channels: {model channel: file column}}
+      r.checkKeys(acc, {"file", "channels"}, "accelerometers");
+      if (!acc["file"] || !acc["channels"] || !acc["channels"].IsMap())
+        r.fail(acc, "accelerometers needs 'file' and 'channels' (model channel: column)");
+      m.accelerometers = r.path(acc["file"], "accelerometers.file");
+      for (const auto& kv : acc["channels"])
+        m.accelerometerChannels.emplace_back(r.string(kv.first, "accelerometer channel"),
+                                             r.string(kv.second, "accelerometer column"));
+    } else {
+      m.accelerometers = r.path(acc, "accelerometers");
+    }
+  }
   if (root["truth"]) m.truth = r.path(root["truth"], "truth");
   if (m.coordinates.empty() && m.markers.empty())
     r.fail(root, "a trial needs 'coordinates' or 'markers'");
@@ -311,18 +439,36 @@ TrialManifest parseTrialManifest(const std::string& text, const std::string& fil
       const std::string what = "external_loads[" + std::to_string(k) + "]";
       r.checkKeys(n,
                   {"name", "file", "segment", "force", "point", "torque", "force_expressed_in",
-                   "point_expressed_in"},
+                   "point_expressed_in", "plate"},
                   what);
-      for (const char* key : {"file", "segment", "force", "point"})
+      // a C3D force plate names its columns itself
+      const bool plate = static_cast<bool>(n["plate"]);
+      const std::vector<const char*> required =
+          plate ? std::vector<const char*>{"file", "segment"}
+                : std::vector<const char*>{"file", "segment", "force", "point"};
+      for (const char* key : required)
         if (!n[key]) r.fail(n, what + ": missing field '" + key + "'");
       ExternalLoadSpec s;
       s.name = n["name"] ? r.string(n["name"], what + ".name") : "load" + std::to_string(k + 1);
       if (!names.insert(s.name).second) r.fail(n, what + ": duplicate load name '" + s.name + "'");
       s.file = r.path(n["file"], what + ".file");
       s.segment = r.string(n["segment"], what + ".segment");
-      s.force = r.columns(n["force"], what + ".force");
-      s.point = r.columns(n["point"], what + ".point");
-      if (n["torque"]) s.torque = r.columns(n["torque"], what + ".torque");
+      if (plate) {
+        if (n["force"] || n["point"] || n["torque"] || n["force_expressed_in"] ||
+            n["point_expressed_in"])
+          r.fail(n, what + ": 'plate' gives the force, point and torque; do not name columns");
+        if (!isC3d(s.file)) r.fail(n, what + ": 'plate' needs a .c3d file");
+        const double k = r.number(n["plate"], what + ".plate");
+        if (!(k >= 1 && k == std::floor(k) && k < 1000))
+          r.fail(n["plate"], what + ".plate must be a force plate number (1, 2, ...)");
+        s.force = plateForceColumns(static_cast<int>(k));
+        s.point = plateForcePointColumns(static_cast<int>(k));
+        s.torque = plateTorqueColumns(static_cast<int>(k));
+      } else {
+        s.force = r.columns(n["force"], what + ".force");
+        s.point = r.columns(n["point"], what + ".point");
+        if (n["torque"]) s.torque = r.columns(n["torque"], what + ".torque");
+      }
       if (n["force_expressed_in"])
         s.forceFrame = r.string(n["force_expressed_in"], what + ".force_expressed_in");
       if (n["point_expressed_in"])
@@ -373,10 +519,11 @@ Trial loadTrial(const TrialManifest& manifest, const Model& model) {
   if (!manifest.coordinates.empty()) t.coordinates = loadCoordinates(manifest.coordinates, model);
   if (!manifest.markers.empty()) t.markers = loadMarkers(manifest.markers, model);
   if (!manifest.accelerometers.empty())
-    t.accelerometers = loadAccelerometers(manifest.accelerometers, model);
+    t.accelerometers =
+        loadAccelerometers(manifest.accelerometers, model, manifest.accelerometerChannels);
   StoCache cache;
   for (const ExternalLoadSpec& s : manifest.externalLoads)
-    t.externalLoads.push_back(loadExternalLoad(s, model, cache));
+    t.externalLoads.push_back(loadExternalLoad(s, model, cache, t.markers));
   t.emgSpec = manifest.emg;
   if (!manifest.emg.file.empty()) t.emg = loadEmg(manifest.emg, model);
   if (!manifest.truth.empty()) t.truth = readSto(manifest.truth);

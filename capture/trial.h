@@ -46,6 +46,9 @@ struct TrialManifest {
   std::string description;
   std::string model;  ///< optional model the trial was recorded for
   std::string coordinates, markers, accelerometers, truth;  ///< paths, empty when absent
+  /** accelerometers as {file, channels}: model channel <sensor>_<axis> -> the file's column (a
+   * .c3d analog label); empty when the file's columns are the model's channel names. */
+  std::vector<std::pair<std::string, std::string>> accelerometerChannels;
   std::vector<ExternalLoadSpec> externalLoads;
   EmgSpec emg;
   double startTime = -std::numeric_limits<double>::infinity();  ///< s, time_range

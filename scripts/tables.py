@@ -90,7 +90,8 @@ def bench(out):
                "WholebodyInverseDynamics": "≤ 60 µs", "BM_PipelineFrame": "≥ 2000 frames/s",
                "BM_ThreadSpeedup/iterations:3": "speedup ≥ 1.7",
                "BM_ImpedanceTrial/fast": "frame_ms_median ≤ 5 ms",
-               "BM_DemoReplay/contact:0/feedback:0/iterations:1": "cpu_per_trial_second < 1"}
+               "BM_DemoReplay/contact:0/feedback:0/iterations:1": "cpu_per_trial_second < 1",
+               "BM_ReadWalking2": "≤ 20 ms"}
     for path in files:
         data = json.load(open(path))
         ctx = data.get("context", {})
