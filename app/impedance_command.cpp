@@ -8,9 +8,9 @@
 // stiffness.sto (each target with its least-effort value, range columns, internal force) row by row
 // as frames finish, then summary.json. Exit code 3 when some frame failed or missed a target.
 #include "app/commands.h"
-#include "app/solve_command.h"
 #include "app/output.h"
 #include "app/progress.h"
+#include "app/solve_command.h"
 
 #include "capture/io/sto.h"
 #include "capture/trial.h"
@@ -267,6 +267,10 @@ StiffnessEntry parseRange(const Model& model, const std::vector<EndPoint>& point
 int runImpedance(const ImpedanceCommandOptions& o) {
   ImpedanceRunOptions run;
   run.problem.muscleModel = parseMuscleModel(o.muscle);
+  // the stiffness formulas (joint_impedance.h) are the linear and Thelen muscles' only
+  if (run.problem.muscleModel != MuscleModel::Linear &&
+      run.problem.muscleModel != MuscleModel::Hill)
+    throw InputError("sinew impedance: --muscle must be linear or hill, got '" + o.muscle + "'");
   run.stiffness.muscleModel = run.problem.muscleModel;
   run.stiffness.shortRangeGamma = o.gamma;
   if (o.reserves != "on" && o.reserves != "off")

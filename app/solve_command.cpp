@@ -121,6 +121,13 @@ void applyOpenSimFormulation(const SolveCommandOptions& o, const Model& model,
     for (const std::string& w : c.warnings) std::cerr << "warning: " << w << "\n";
     p.opensimCurves = std::move(c.curves);
   }
+  applyOpenSimActuators(model, actuators, p);
+}
+
+}  // namespace
+
+void applyOpenSimActuators(const Model& model, const std::vector<SetupActuator>& actuators,
+                           StaticOptimizationOptions& p) {
   // reserves: the model's and the setup's CoordinateActuators, each with cost c^2 and its control
   // bounds; two unbounded ones on one coordinate act as one of strength sqrt(s1^2 + s2^2) (same
   // optimum for p = 2), bounded ones cannot be merged so and are refused
@@ -156,8 +163,6 @@ void applyOpenSimFormulation(const SolveCommandOptions& o, const Model& model,
   p.weighting = ActivationWeighting::Uniform;
   p.reserveWeight = 1.0;
 }
-
-}  // namespace
 
 int runSolve(SolveCommandOptions o) {
   std::vector<SetupActuator> setupActuators;
@@ -392,7 +397,9 @@ void addProblemOptions(CLI::App* cmd, SolveCommandOptions& o) {
   cmd->add_option("--cost", o.cost,
                   "activation exponent p of the effort sum w_i a_i^p (default 2)");
   cmd->add_option("--weighting", o.weighting, "uniform|force|volume (default uniform)");
-  cmd->add_option("--muscle", o.muscle, "linear (the paper's) or hill (rigid tendon)");
+  cmd->add_option("--muscle", o.muscle,
+                  "linear (the paper's), hill (rigid tendon, Thelen 2003) or degroote (rigid "
+                  "tendon, DeGrooteFregly2016)");
   cmd->add_option("--solver", o.solver,
                   "fast (exact QP, --cost 2 --muscle linear), ipopt or nlopt (default fast)");
   cmd->add_option("--reserve-strength", o.reserveStrength,

@@ -2,6 +2,7 @@
 // on the same per-frame problem and ends with a calibrated solve into its output folder).
 #pragma once
 
+#include "app/opensim_setup.h"
 #include "capture/trial_kinematics.h"
 #include "problems/static_optimization.h"
 
@@ -38,6 +39,11 @@ struct SolveCommandOptions {
 StaticOptimizationRunOptions makeRunOptions(const SolveCommandOptions& o);
 /** The trial kinematics options (filter, accelerometers, --time, threads). */
 TrialKinematicsOptions makeKinematicsOptions(const SolveCommandOptions& o);
+/** OpenSim's reserves: the model's and the setup's CoordinateActuators as the only ones off the
+ * root (strength, control bounds, cost c² at weight 1); InputError on an unknown coordinate or two
+ * on one coordinate when one is bounded. */
+void applyOpenSimActuators(const Model& model, const std::vector<SetupActuator>& actuators,
+                           StaticOptimizationOptions& p);
 /** Warns, naming them, that the model's CoordinateActuators play no part in sinew's own
  * formulation (its reserves on every coordinate take their place). */
 void warnActuatorsUnused(const Model& model, const std::string& command);

@@ -1,6 +1,7 @@
 // muscle_force.cpp: per-muscle evaluation of the two force models of muscle_force.h.
 #include "problems/muscle_force.h"
 
+#include "model/degroote_fregly.h"
 #include "model/errors.h"
 #include "model/muscle_mechanics.h"
 
@@ -18,6 +19,8 @@ const char* toString(MuscleModel model) {
       return "opensim";
     case MuscleModel::MaxIsometric:
       return "max-isometric";
+    case MuscleModel::DeGrooteFregly:
+      return "degroote";
   }
   return "?";
 }
@@ -27,8 +30,9 @@ MuscleModel parseMuscleModel(const std::string& name) {
   if (name == "hill") return MuscleModel::Hill;
   if (name == "opensim") return MuscleModel::OpenSim;
   if (name == "max-isometric") return MuscleModel::MaxIsometric;
+  if (name == "degroote") return MuscleModel::DeGrooteFregly;
   throw InputError("unknown muscle model '" + name +
-                   "', expected 'linear', 'hill', 'opensim' or 'max-isometric'");
+                   "', expected 'linear', 'hill', 'opensim', 'max-isometric' or 'degroote'");
 }
 
 double thelenForceVelocity(double normFiberVelocity, double af, double flen) {
@@ -73,6 +77,15 @@ void calcMuscleForceCoefficients(const Model& model, const Workspace& ws, Muscle
       }
       active[i] = m.maxIsometricForce[i] * fl * fv * f.cosPennation;
       passive[i] = 0.0;
+    }
+    return;
+  }
+  if (muscleModel == MuscleModel::DeGrooteFregly) {
+    for (int i = 0; i < nm; ++i) {
+      const RigidTendonForce f = calcRigidTendonForce(makeDeGrooteFreglyMuscle(m, i),
+                                                      ws.muscleLength[i], ws.muscleSpeed[i]);
+      active[i] = f.active;
+      passive[i] = f.passive;
     }
     return;
   }

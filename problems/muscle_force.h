@@ -7,6 +7,9 @@
 //     the Millard2012EquilibriumMuscle curves), P = 0 (OpenSim overrides the whole muscle force,
 //     passive part included)
 //   max-isometric (OpenSim with use_muscle_physiology off): A = F_max, P = 0
+//   degroote (rigid tendon, DeGrooteFregly2016 curves of model/degroote_fregly.h, the optimal
+//     control problem's muscle with a rigid tendon): A = F_max·f_L·f_V·cos α,
+//     P = F_max·(f_PE + β ṽ)·cos α with β = 0.01
 // With a rigid tendon neither A nor P depends on a, so F is exactly linear in a for both models.
 // Sizes nm; units N. Needs calcMuscleKinematics (reads muscleLength, muscleSpeed). Curves:
 // model/muscle_mechanics.h. Not here: stiffness (the impedance problems add it).
@@ -23,10 +26,10 @@
 
 namespace sinew {
 
-enum class MuscleModel { Linear, Hill, OpenSim, MaxIsometric };
+enum class MuscleModel { Linear, Hill, OpenSim, MaxIsometric, DeGrooteFregly };
 
 const char* toString(MuscleModel model);
-/** "linear", "hill", "opensim" or "max-isometric"; InputError otherwise. */
+/** "linear", "hill", "opensim", "max-isometric" or "degroote"; InputError otherwise. */
 MuscleModel parseMuscleModel(const std::string& name);
 
 /** One muscle's curves under MuscleModel::OpenSim: its Thelen2003Muscle shapes (OpenSim's

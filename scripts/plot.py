@@ -6,6 +6,8 @@ Run with Debian's /usr/bin/python3 (matplotlib). KIND:
   experiment   DIR from `sinew experiment`: figs. 6-9 of the paper (torques by each method against
                the truth, original and reconstructed angles), for the fast and the slow motion.
   emg          DIR from `sinew emg`: processed EMG against predicted activation, one PNG per channel.
+  optimal-control  DIR from `sinew optimal-control`: its activations against the static-optimisation
+               ones on the same trial, one panel per muscle; DIR/activations.png.
   scaling      DIR holding static_optimization_bench.json (scripts/bench): time per frame
                against the muscle count, log-log, with a linear reference; DIR/scaling.png.
   render       DIR holding render.json from `sinew model render`: front and side views of the
@@ -247,6 +249,31 @@ def emg(out):
         plt.close(fig)
 
 
+def optimal_control(out):
+    """Activations of optimal control against static optimisation's, one panel per muscle."""
+    oc = read_sto(os.path.join(out, "activations.sto"))
+    so = read_sto(os.path.join(out, "static_activations.sto"))
+    muscles = [k for k in oc if k != "time"]
+    cols = min(6, len(muscles))
+    rows = math.ceil(len(muscles) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(2.3 * cols, 1.7 * rows), sharex=True, squeeze=False)
+    for ax, name in zip(axes.flat, muscles):
+        ax.plot(so["time"], so[name], color="tab:blue", lw=1.0, label="static optimisation")
+        ax.plot(oc["time"], oc[name], color="tab:red", lw=1.2, label="optimal control")
+        ax.set_title(name, fontsize=7)
+        ax.set_ylim(bottom=0)
+        ax.tick_params(labelsize=6)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(muscles):]:
+        ax.axis("off")
+    axes.flat[0].legend(fontsize=6)
+    fig.supxlabel("time [s]", fontsize=8)
+    fig.supylabel("activation [-]", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "activations.png"), dpi=110)
+    plt.close(fig)
+
+
 def scaling(out):
     """Fast path and Ipopt time per frame against the muscle count (fixed coordinates)."""
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -274,10 +301,11 @@ def scaling(out):
 
 def main():
     if len(sys.argv) != 3 or sys.argv[1] not in ("experiment", "render", "reconstruct", "ellipses",
-                                                  "emg", "scaling"):
+                                                  "emg", "scaling", "optimal-control"):
         sys.exit(__doc__)
     {"experiment": experiment, "render": render, "reconstruct": reconstruct,
-     "ellipses": ellipses, "emg": emg, "scaling": scaling}[sys.argv[1]](sys.argv[2])
+     "ellipses": ellipses, "emg": emg, "scaling": scaling,
+     "optimal-control": optimal_control}[sys.argv[1]](sys.argv[2])
 
 
 if __name__ == "__main__":

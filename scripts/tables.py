@@ -5,6 +5,8 @@ KIND:
   arm2   DIR from `sinew experiment arm2` (scripts/reproduce-arm2).
   bench  DIR holding Google Benchmark JSON files (scripts/bench): a table of medians per program.
   emg_walking  DIR from scripts/reproduce-emg-walking: r and lag per EMG channel, two solves.
+  optimal_control  DIR from scripts/reproduce-optimal-control: EMG r / lag / onset per channel for
+               static optimisation and optimal control, tendon forces, solve times.
 """
 import json
 import os
@@ -439,11 +441,76 @@ def impedance(out):
         print()
 
 
+def optimal_control(out):
+    """Static optimisation against optimal control on the walking trial (reproduce-optimal-control)."""
+    runs = [("solve_linear", "SO, linear muscle"), ("solve_degroote", "SO, DeGroote rigid"),
+            ("solve_degroote_emg", "SO, DeGroote rigid, EMG 10"),
+            ("oc_rigid", "OC, rigid tendons"), ("oc_compliant", "OC, compliant tendons"),
+            ("oc_hermite_simpson", "OC, compliant, Hermite-Simpson"),
+            ("oc_compliant_emg", "OC, compliant, EMG 10")]
+    runs = [(d, label) for d, label in runs if os.path.exists(os.path.join(out, d, "summary.json"))]
+    summary = {d: json.load(open(os.path.join(out, d, "summary.json"))) for d, _ in runs}
+    emg = {d: json.load(open(os.path.join(out, "compare_" + d, "summary.json")))["channels"]
+           for d, _ in runs}
+
+    def column(run, name, muscle):
+        with open(os.path.join(out, run, name + ".sto")) as f:
+            lines = f.read().splitlines()
+        i = next(k for k, line in enumerate(lines) if line.strip() == "endheader")
+        j = lines[i + 1].split("\t").index(muscle)
+        return [float(line.split("\t")[j]) for line in lines[i + 2:] if line.strip()]
+
+    print("# Optimal control against static optimisation: the real walking trial\n")
+    print("Regenerate with `scripts/reproduce-optimal-control`. Model: opensim-core's "
+          "`subject_walk_armless_18musc.osim`; trial: `results/emg_walking/trial.yaml` (0.83-2.0 s, "
+          "IK coordinates at 100 Hz low-passed at 6 Hz, GRF, 8 EMG envelopes on the left leg). "
+          "SO = `sinew solve` frame by frame (fast path, reserves on every coordinate, strength 1); "
+          "OC = `sinew optimal-control` (DeGrooteFregly2016 muscles, activation dynamics 15/60 ms, "
+          "tendons as the .osim states them, 0.01 s mesh, the same reserves at weight 1, w_d = 0.01, "
+          "initial guess from SO with the same curves).\n")
+    print("## EMG correlation per channel (r / lag ms / on-off agreement)\n")
+    print("| channel | muscle | " + " | ".join(label for _, label in runs) + " |")
+    print("|---|---|" + "---|" * len(runs))
+    first = emg[runs[0][0]]
+    for ch in first:
+        cells = " | ".join(f"{emg[d][ch]['r']:.2f} / {emg[d][ch]['lag_ms']:.0f} / "
+                           f"{emg[d][ch]['onset_agreement']:.2f}" for d, _ in runs)
+        print(f"| {ch} | {', '.join(first[ch]['muscles'])} | {cells} |")
+    print("| mean r | | " + " | ".join(
+        f"{sum(v['r'] for v in emg[d].values()) / len(emg[d]):.2f}" for d, _ in runs) + " |")
+    print()
+    print("## Solves\n")
+    print("| run | status | iterations | solve s | max torque residual N·m | max equilibrium residual "
+          "| peak soleus_l N | peak gasmed_l N |")
+    print("|---|---|---|---|---|---|---|---|")
+    for d, label in runs:
+        s = summary[d]
+        if d.startswith("oc_"):
+            status, it, eq = s["status"], s["iterations"], f"{s['max_equilibrium_residual']:.1e}"
+        else:
+            status, it, eq = "per frame", s["iterations_median"], "-"
+        print(f"| {label} | {status} | {it} | {s['solve_seconds']:.3f} | "
+              f"{s['max_torque_residual_Nm']:.1e} | {eq} | {max(column(d, 'forces', 'soleus_l')):.0f} | "
+              f"{max(column(d, 'forces', 'gasmed_l')):.0f} |")
+    print()
+    wb = os.path.join(out, "wholebody", "summary.json")
+    if os.path.exists(wb):
+        w = json.load(open(wb))
+        print(f"Wholebody demo ({w['muscles']} muscles, {w['compliant_tendons']} compliant, "
+              f"{w['mesh_intervals']} mesh intervals): {w['status']} after {w['iterations']} "
+              f"iterations, {w['solve_seconds']:.1f} s of Ipopt, max torque residual "
+              f"{w['max_torque_residual_Nm']:.1e} N·m, max equilibrium residual "
+              f"{w['max_equilibrium_residual']:.1e}.\n")
+    print("Figures: `oc_*/activations.png` (optimal control against the static-optimisation guess "
+          "per muscle), `compare_*/emg_<channel>.png`.")
+
+
 def main():
-    if len(sys.argv) != 3 or sys.argv[1] not in ("arm2", "bench", "emg_walking", "impedance"):
+    if len(sys.argv) != 3 or sys.argv[1] not in ("arm2", "bench", "emg_walking", "impedance",
+                                                  "optimal_control"):
         sys.exit(__doc__)
     {"arm2": arm2, "bench": bench, "emg_walking": emg_walking,
-     "impedance": impedance}[sys.argv[1]](sys.argv[2])
+     "impedance": impedance, "optimal_control": optimal_control}[sys.argv[1]](sys.argv[2])
 
 
 if __name__ == "__main__":

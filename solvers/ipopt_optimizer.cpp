@@ -51,8 +51,9 @@ struct TnlpOutput {
 class ProblemTnlp : public Ipopt::TNLP {
  public:
   ProblemTnlp(const Problem& problem, const Eigen::VectorXd& x0, const SolveResult* warm,
-              TnlpOutput& out)
+              TnlpOutput& out, const std::function<void(const IterationReport&)>& onIteration)
       : m_problem(problem),
+        m_onIteration(onIteration),
         m_n(problem.numVariables()),
         m_m(problem.numConstraints()),
         m_x0(x0),
@@ -176,12 +177,18 @@ class ProblemTnlp : public Ipopt::TNLP {
     });
   }
 
-  bool intermediate_callback(Ipopt::AlgorithmMode /*mode*/, Index /*iter*/, Number /*obj_value*/,
-                             Number /*inf_pr*/, Number /*inf_du*/, Number /*mu*/, Number /*d_norm*/,
+  bool intermediate_callback(Ipopt::AlgorithmMode /*mode*/, Index iter, Number obj_value,
+                             Number inf_pr, Number inf_du, Number mu, Number /*d_norm*/,
                              Number /*regularization_size*/, Number /*alpha_du*/,
                              Number /*alpha_pr*/, Index /*ls_trials*/,
                              const Ipopt::IpoptData* /*ip_data*/,
                              Ipopt::IpoptCalculatedQuantities* /*ip_cq*/) override {
+    if (m_onIteration && !m_out.threw) {
+      guard("iteration callback", [&] {
+        m_onIteration({iter, obj_value, inf_pr, inf_du, mu});
+        return true;
+      });
+    }
     return !m_out.threw;
   }
 
@@ -236,6 +243,7 @@ class ProblemTnlp : public Ipopt::TNLP {
   }
 
   const Problem& m_problem;
+  const std::function<void(const IterationReport&)>& m_onIteration;
   const Index m_n, m_m;
   const Eigen::VectorXd& m_x0;
   const SolveResult* m_warm;
@@ -400,7 +408,8 @@ SolveResult IpoptOptimizer::solve(const Problem& problem, const Eigen::VectorXd&
   m_impl->checkJournal->SetAllPrintLevels(Ipopt::J_NONE);
   if (options.derivativeTest) m_impl->checkJournal->SetPrintLevel(Ipopt::J_NLP, Ipopt::J_WARNING);
 
-  Ipopt::SmartPtr<Ipopt::TNLP> tnlp = new ProblemTnlp(problem, x0, warm ? prev : nullptr, out);
+  Ipopt::SmartPtr<Ipopt::TNLP> tnlp =
+      new ProblemTnlp(problem, x0, warm ? prev : nullptr, out, options.onIteration);
   Ipopt::ApplicationReturnStatus ipoptStatus;
   try {
     const std::lock_guard<std::mutex> lock(mumpsMutex());

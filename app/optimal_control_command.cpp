@@ -1,0 +1,277 @@
+// optimal_control_command.cpp: `sinew optimal-control MODEL TRIAL --out DIR`, the muscle-redundancy
+// problem over the whole trial with activation dynamics and compliant tendons
+// (problems/optimal_control_trial.h). Kinematics as `sinew solve` (capture/trial_kinematics.h,
+// the same options). Writes activations.sto, excitations.sto, forces.sto (tendon forces),
+// normalized_tendon_forces.sto, fiber_lengths.sto, fiber_velocities.sto, reserves.sto,
+// torques.sto, static_activations.sto (the static-optimisation guess, for the comparison figure)
+// and summary.json; a progress line per Ipopt iteration on stderr unless --no-progress.
+// Exit code 3 when Ipopt found no usable solution.
+#include "app/commands.h"
+#include "app/output.h"
+#include "app/solve_command.h"
+
+#include "capture/emg.h"
+#include "capture/io/sto.h"
+#include "capture/opensim_data.h"
+#include "capture/trial.h"
+#include "model/errors.h"
+#include "model/model_yaml.h"
+#include "model/weld_joints.h"
+#include "problems/optimal_control_trial.h"
+
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace sinew::app {
+namespace {
+
+struct OptimalControlCommandOptions {
+  SolveCommandOptions kin;  ///< model, trial, out, time range, filter, accelerometers, loads
+  double meshInterval = 0.01;
+  std::string scheme;  ///< empty: trapezoidal (sinew) or hermite-simpson (opensim)
+  std::string tendon = "model";
+  std::string passiveFiberForces = "on";
+  double fiberDamping = 0.01;
+  double tauAct = 0.015, tauDeact = 0.060;
+  double tendonRateWeight = 0.01;
+  double reserveWeight = 1.0;
+  std::string weldJoints;
+  double tolerance = 0.0;  ///< 0: 1e-6 (sinew) or 1e-4 (opensim)
+  int maxIterations = 1000;
+};
+
+std::vector<std::string> splitNames(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream s(text);
+  for (std::string name; std::getline(s, name, ',');)
+    if (!name.empty()) out.push_back(name);
+  return out;
+}
+
+void write(const std::string& path, const std::string& name, const Eigen::VectorXd& time,
+           const std::vector<std::string>& labels, const Eigen::MatrixXd& data) {
+  writeSto(path, table(name, time, labels, data));
+}
+
+int runOptimalControl(OptimalControlCommandOptions o) {
+  SolveCommandOptions& k = o.kin;
+  if (k.model.empty() || k.trial.empty())
+    throw InputError("sinew optimal-control needs MODEL and TRIAL");
+  if (k.formulation != "sinew" && k.formulation != "opensim")
+    throw InputError("--formulation must be sinew or opensim, got '" + k.formulation + "'");
+  if (o.passiveFiberForces != "on" && o.passiveFiberForces != "off")
+    throw InputError("--passive-fiber-forces must be on or off, got '" + o.passiveFiberForces +
+                     "'");
+  if (k.reserves != "on" && k.reserves != "off")
+    throw InputError("--reserves must be on or off, got '" + k.reserves + "'");
+  const bool opensim = k.formulation == "opensim";
+  const TrialKinematicsOptions ko = makeKinematicsOptions(k);
+
+  // the model, with --weld-joints locked
+  std::unique_ptr<Model> model = loadModel(k.model);
+  if (!o.weldJoints.empty()) {
+    ModelDescription d = model->description();
+    weldJoints(d, splitNames(o.weldJoints));
+    model = std::make_unique<Model>(std::move(d));
+  }
+
+  OptimalControlRunOptions run;
+  run.meshInterval = o.meshInterval;
+  run.scheme = parseTranscriptionScheme(
+      o.scheme.empty() ? (opensim ? "hermite-simpson" : "trapezoidal") : o.scheme);
+  run.tendon = parseTendonCompliance(o.tendon);
+  run.passiveFiberForces = o.passiveFiberForces == "on";
+  run.fiberDamping = o.fiberDamping;
+  run.activation.activationTime = o.tauAct;
+  run.activation.deactivationTime = o.tauDeact;
+  run.tendonForceRateWeight = o.tendonRateWeight;
+  run.problem.reserves = k.reserves == "on";
+  run.problem.reserveStrength = k.reserveStrength;
+  run.problem.reserveWeight = o.reserveWeight;
+  run.problem.emgWeight = k.emgWeight;
+  if (opensim) {
+    // MocoInverse: the model's actuators as the only reserves at weight 1, a(t0) = e(t0)
+    applyOpenSimActuators(*model, {}, run.problem);
+    run.initialActivationFromExcitation = true;
+  } else {
+    warnActuatorsUnused(*model, "sinew optimal-control");
+  }
+  run.solve.tolerance = o.tolerance > 0.0 ? o.tolerance : opensim ? 1e-4 : 1e-6;
+  run.solve.maxIterations = o.maxIterations;
+  if (!k.noProgress) {
+    run.solve.onIteration = [](const IterationReport& r) {
+      std::fprintf(stderr,
+                   "iteration %4d  objective %.6e  infeasibility %.2e  dual %.2e  mu %.1e\n",
+                   r.iteration, r.objective, r.primalInfeasibility, r.dualInfeasibility, r.barrier);
+    };
+  }
+  run.problem.validate(*model);
+
+  // the trial and its kinematics, as sinew solve
+  std::vector<std::string> dataWarnings;
+  const bool bare = isOpenSimDataFile(k.trial);
+  if (!bare && !k.externalLoads.empty())
+    throw InputError(
+        "--external-loads goes with a bare .mot/.sto/.trc; a trial manifest names "
+        "its own loads");
+  const Trial trial = bare ? loadOpenSimTrial(k.trial, k.externalLoads, *model, &dataWarnings)
+                           : loadTrial(k.trial, *model);
+  for (const std::string& w : dataWarnings) std::cerr << "warning: " << w << "\n";
+  makeDirectory(k.out);
+  const TrialKinematics kin = opensim && (trial.hasCoordinates() || trial.hasMarkers())
+                                  ? calcOpenSimTrialKinematics(*model, trial, ko)
+                                  : calcTrialKinematics(*model, trial, ko);
+  for (const std::string& w : kin.warnings) std::cerr << "warning: " << w << "\n";
+  Eigen::MatrixXd emgTargets;
+  if (k.emgWeight > 0.0)
+    emgTargets =
+        calcEmgTargets(trial, *model, calcCollocationTimes(kin, run.meshInterval, run.scheme),
+                       run.problem.emgMask);
+
+  const OptimalControlTrialResult r = solveOptimalControl(*model, kin, run, emgTargets);
+
+  // tables
+  const std::vector<std::string>& muscles = model->muscles().names;
+  const std::vector<int>& root = model->rootCoordinates();
+  std::vector<std::string> reserveLabels, torqueLabels;
+  for (int j : r.reserveCoordinates) {
+    const bool isRoot = std::find(root.begin(), root.end(), j) != root.end();
+    reserveLabels.push_back((isRoot ? "residual_" : "reserve_") + model->coordinates()[j].name);
+  }
+  for (const Coordinate& c : model->coordinates())
+    torqueLabels.push_back(c.name + (c.rotational ? "_moment" : "_force"));
+  const std::string& out = k.out;
+  write(out + "/activations.sto", "activations", r.time, muscles, r.activation);
+  write(out + "/excitations.sto", "excitations", r.time, muscles, r.excitation);
+  write(out + "/forces.sto", "tendon_forces", r.time, muscles, r.tendonForce);
+  write(out + "/normalized_tendon_forces.sto", "normalized_tendon_forces", r.time, muscles,
+        r.normTendonForce);
+  write(out + "/fiber_lengths.sto", "fiber_lengths", r.time, muscles, r.fiberLength);
+  write(out + "/fiber_velocities.sto", "fiber_velocities", r.time, muscles, r.fiberVelocity);
+  write(out + "/reserves.sto", "reserves", r.time, reserveLabels, r.reserves);
+  write(out + "/torques.sto", "inverse_dynamics", r.time, torqueLabels, r.tau);
+  write(out + "/static_activations.sto", "static_optimization_activations", r.time, muscles,
+        r.staticActivation);
+
+  // summary
+  int compliant = 0;
+  for (char c : r.compliant) compliant += c ? 1 : 0;
+  nlohmann::json unmatched = nlohmann::json::array();
+  for (const UnmatchedCoordinate& u : r.unmatched)
+    unmatched.push_back({{"coordinate", model->coordinates()[u.coordinate].name},
+                         {"times", u.times},
+                         {"worst_residual", u.worst}});
+  nlohmann::json unactuated = nlohmann::json::array();
+  for (int j : r.unactuatedCoordinates) unactuated.push_back(model->coordinates()[j].name);
+  nlohmann::json s;
+  s["model"] = model->name();
+  s["trial"] = trial.name;
+  s["formulation"] = k.formulation;
+  s["scheme"] = toString(run.scheme);
+  s["status"] = toString(r.solve.status);
+  s["message"] = r.solve.message;
+  s["iterations"] = r.solve.iterations;
+  s["objective"] = {{"total", r.objective.total()},
+                    {"excitation", r.objective.excitation},
+                    {"reserves", r.objective.reserves},
+                    {"tendon_force_rate", r.objective.tendonForceRate},
+                    {"emg", r.objective.emg}};
+  s["max_constraint_violation"] = r.solve.maxConstraintViolation;
+  s["max_torque_residual_Nm"] = r.maxTorqueResidual;
+  s["max_equilibrium_residual"] = r.maxEquilibriumResidual;
+  s["max_unactuated_torque_Nm"] = r.maxUnactuatedTorque;
+  s["unactuated_coordinates"] = unactuated;
+  s["unmatched"] = unmatched;
+  s["solve_seconds"] = r.solveSeconds;
+  s["setup_seconds"] = r.setupSeconds;
+  s["mesh_intervals"] = r.meshIntervals;
+  s["mesh_interval_s"] =
+      r.meshIntervals > 0 ? (r.time[r.time.size() - 1] - r.time[0]) / r.meshIntervals : 0.0;
+  s["collocation_points"] = r.time.size();
+  s["time_range_s"] = {r.time[0], r.time[r.time.size() - 1]};
+  s["muscles"] = model->nm();
+  s["compliant_tendons"] = compliant;
+  s["tolerance"] = run.solve.tolerance;
+  s["emg_weight"] = k.emgWeight;
+  s["activation_time_constants_s"] = {o.tauAct, o.tauDeact};
+  s["passive_fiber_forces"] = o.passiveFiberForces;
+  s["fiber_damping"] = o.fiberDamping;
+  s["tendon_force_rate_weight"] = o.tendonRateWeight;
+  s["reserve_weight"] = o.reserveWeight;
+  if (!o.weldJoints.empty()) s["welded_joints"] = splitNames(o.weldJoints);
+  s["kinematics"] = {
+      {"q_source", kin.qSource}, {"udot_source", kin.udotSource}, {"lowpass_hz", k.lowpass}};
+  std::ofstream(out + "/summary.json") << s.dump(2) << "\n";
+  drawFigures("optimal-control", out);
+
+  std::cout << "optimal control of trial '" << trial.name << "' on model '" << model->name()
+            << "': " << toString(r.solve.status) << " after " << r.solve.iterations
+            << " iterations, " << std::setprecision(3) << r.solveSeconds << " s (Ipopt), "
+            << r.meshIntervals << " mesh intervals, " << compliant << " of " << model->nm()
+            << " tendons compliant\n"
+            << "  objective " << r.objective.total() << "; max torque residual "
+            << r.maxTorqueResidual << " N·m; max equilibrium residual " << r.maxEquilibriumResidual
+            << "\n";
+  for (const UnmatchedCoordinate& u : r.unmatched)
+    std::cout << "  coordinate '" << model->coordinates()[u.coordinate].name
+              << "' is not matched at " << u.times.size() << " points from t = " << u.times.front()
+              << " to " << u.times.back() << " s (worst residual " << u.worst << ")\n";
+  std::cout << "results in " << out << "\n";
+  return r.solve.usable() ? 0 : 3;
+}
+
+}  // namespace
+
+void registerOptimalControlCommands(CLI::App& app) {
+  auto o = std::make_shared<OptimalControlCommandOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "optimal-control",
+      "Muscle-redundancy optimal control over the whole trial: activation dynamics and compliant "
+      "tendons (DeGrooteFregly2016) by direct collocation");
+  SolveCommandOptions& k = o->kin;
+  cmd->add_option("MODEL", k.model, "built-in model name or model file");
+  cmd->add_option("TRIAL", k.trial, "trial manifest or its folder, or a bare .mot/.sto/.trc");
+  cmd->add_option("--out", k.out, "output directory")->required();
+  cmd->add_option("--external-loads", k.externalLoads,
+                  "OpenSim ExternalLoads .xml for a bare .mot/.sto TRIAL");
+  cmd->add_option("--time", k.timeRange, "T0,T1: the part of the trial to solve, s");
+  cmd->add_option("--lowpass", k.lowpass,
+                  "zero-lag low-pass of the coordinates, Hz (default 6; 0 = off)");
+  cmd->add_flag("--no-accelerometers", k.noAccelerometers,
+                "q'' from the spline only, even when the trial has accelerometers");
+  cmd->add_flag("--no-progress", k.noProgress, "no progress line per Ipopt iteration");
+  cmd->add_option("--formulation", k.formulation,
+                  "sinew (default) or opensim: MocoInverse's problem (the model's actuators as "
+                  "the only reserves, a(t0) = e(t0), Hermite-Simpson, tolerance 1e-4)");
+  cmd->add_option("--mesh-interval", o->meshInterval, "mesh interval, s (default 0.01)");
+  cmd->add_option("--scheme", o->scheme,
+                  "trapezoidal or hermite-simpson (default trapezoidal; opensim: hermite-simpson)");
+  cmd->add_option("--tendon", o->tendon,
+                  "model (as each muscle says; default), rigid or compliant");
+  cmd->add_option("--passive-fiber-forces", o->passiveFiberForces, "on (default) or off");
+  cmd->add_option("--fiber-damping", o->fiberDamping,
+                  "fibre damping beta, F_max per normalised velocity (default 0.01)");
+  cmd->add_option("--tau-act", o->tauAct, "activation time constant, s (default 0.015)");
+  cmd->add_option("--tau-deact", o->tauDeact, "deactivation time constant, s (default 0.060)");
+  cmd->add_option("--tendon-rate-weight", o->tendonRateWeight,
+                  "w_d of the tendon force rates in the cost (default 0.01)");
+  cmd->add_option("--reserve-weight", o->reserveWeight,
+                  "w_r of the reserve controls in the cost (default 1)");
+  cmd->add_option("--reserves", k.reserves, "on|off: reserves on every coordinate (sinew)");
+  cmd->add_option("--reserve-strength", k.reserveStrength,
+                  "reserve strength, N·m (or N) per unit control (default 1)");
+  cmd->add_option("--emg-weight", k.emgWeight,
+                  "W of the EMG-tracking term W ∫ sum (a_i - e_i)^2 over muscles with EMG "
+                  "(default 0: off)");
+  cmd->add_option("--weld-joints", o->weldJoints,
+                  "NAME,...: joints held at their default pose, as welds (e.g. subtalar, mtp)");
+  cmd->add_option("--tolerance", o->tolerance,
+                  "Ipopt convergence and constraint tolerance (default 1e-6; opensim 1e-4)");
+  cmd->add_option("--max-iterations", o->maxIterations, "Ipopt iteration limit (default 1000)");
+  addRunner(cmd, [o] { return runOptimalControl(*o); });
+}
+
+}  // namespace sinew::app

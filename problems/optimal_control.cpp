@@ -1,0 +1,479 @@
+// optimal_control.cpp: structure (built once), values, and the exact derivatives of the
+// collocation NLP of optimal_control.h.
+#include "problems/optimal_control.h"
+
+#include "model/errors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sinew {
+
+const char* toString(TranscriptionScheme scheme) {
+  return scheme == TranscriptionScheme::Trapezoidal ? "trapezoidal" : "hermite-simpson";
+}
+
+TranscriptionScheme parseTranscriptionScheme(const std::string& name) {
+  if (name == "trapezoidal") return TranscriptionScheme::Trapezoidal;
+  if (name == "hermite-simpson") return TranscriptionScheme::HermiteSimpson;
+  throw InputError("unknown transcription scheme '" + name +
+                   "', expected 'trapezoidal' or 'hermite-simpson'");
+}
+
+void OptimalControlOptions::validate(int numReserves) const {
+  activation.validate();
+  const int nm = static_cast<int>(muscles.size());
+  auto requireSize = [](const char* what, Eigen::Index got, int expected) {
+    if (got != expected)
+      throw InputError(std::string("optimal control: ") + what + " has size " +
+                       std::to_string(got) + ", expected " + std::to_string(expected));
+  };
+  requireSize("compliant", static_cast<Eigen::Index>(compliant.size()), nm);
+  requireSize("minActivation", minActivation.size(), nm);
+  requireSize("maxActivation", maxActivation.size(), nm);
+  requireSize("reserveMin", reserveMin.size(), numReserves);
+  requireSize("reserveMax", reserveMax.size(), numReserves);
+  if (emgMask.size()) requireSize("emgMask", emgMask.size(), nm);
+  for (double w : {reserveWeight, tendonForceRateWeight, emgWeight})
+    if (!(w >= 0.0) || !std::isfinite(w))
+      throw InputError("optimal control: weights must be finite and >= 0, got " +
+                       std::to_string(w));
+  if (!(maxNormTendonForce > 0.0) || !(maxNormTendonForceRate > 0.0))
+    throw InputError("optimal control: tendon force bounds must be > 0");
+  for (int i = 0; i < nm; ++i) {
+    const DeGrooteFreglyMuscle& m = muscles[i];
+    if (!(m.maxIsometricForce > 0.0) || !(m.optimalFiberLength > 0.0) ||
+        !(m.maxContractionVelocity > 0.0) || !(m.tendonStiffness > 0.0) ||
+        !(m.tendonSlackLength >= 0.0) || !(m.fiberDamping >= 0.0))
+      throw InputError("optimal control: muscle " + std::to_string(i) +
+                       " has a non-positive force, optimal length, velocity or stiffness");
+    if (compliant[i] && !(m.tendonSlackLength > 0.0))
+      throw InputError("optimal control: muscle " + std::to_string(i) +
+                       " has a compliant tendon but no tendon slack length");
+    if (!(0.0 <= minActivation[i] && minActivation[i] <= maxActivation[i] &&
+          maxActivation[i] <= 1.0))
+      throw InputError("optimal control: activation bounds of muscle " + std::to_string(i) +
+                       " must satisfy 0 <= min <= max <= 1");
+  }
+}
+
+OptimalControlProblem::OptimalControlProblem(const OptimalControlOptions& options,
+                                             const TorqueRows& torqueRows,
+                                             std::vector<CollocationPoint> points)
+    : m_options(options), m_torque(torqueRows), m_points(std::move(points)) {
+  m_nm = static_cast<int>(options.muscles.size());
+  m_nres = static_cast<int>(options.reserveMin.size());
+  options.validate(m_nres);
+  m_nr = torqueRows.numRows;
+  const int P = numPoints();
+  const bool hs = options.scheme == TranscriptionScheme::HermiteSimpson;
+  if (P < 2 || (hs && (P < 3 || P % 2 == 0)))
+    throw InputError("optimal control: " + std::to_string(P) + " collocation points for " +
+                     toString(options.scheme) +
+                     " (needs at least two mesh nodes; Hermite-Simpson an odd count)");
+  for (int p = 0; p < P; ++p) {
+    const CollocationPoint& c = m_points[p];
+    if (c.pathLength.size() != m_nm || c.pathSpeed.size() != m_nm ||
+        c.torqueCoefficients.size() != static_cast<Eigen::Index>(torqueRows.rows.size()) ||
+        c.target.size() != m_nr || (options.emgWeight > 0.0 && c.emgTarget.size() != m_nm))
+      throw InputError("optimal control: point at t = " + std::to_string(c.time) +
+                       " has data of the wrong size");
+    if (!c.pathLength.allFinite() || !c.pathSpeed.allFinite() ||
+        !c.torqueCoefficients.allFinite() || !c.target.allFinite())
+      throw InputError("optimal control: point at t = " + std::to_string(c.time) +
+                       " has non-finite kinematics or torques");
+    if (p > 0 && !(c.time > m_points[p - 1].time))
+      throw InputError("optimal control: point times must increase, t = " + std::to_string(c.time));
+  }
+  m_compliantIndex.assign(m_nm, -1);
+  for (int i = 0; i < m_nm; ++i) {
+    if (!options.compliant[i]) continue;
+    m_compliantIndex[i] = m_nc++;
+    m_compliantMuscle.push_back(i);
+  }
+  m_nv = 2 * (m_nm + m_nc) + m_nres;
+  m_np = m_nc + m_nr;
+  m_emgMask = options.emgMask.size() ? options.emgMask : Eigen::VectorXd::Ones(m_nm);
+  m_emgMask *= options.emgWeight;
+
+  // rigid muscles: F_T = a A + P at each point, P moved to the torque targets
+  m_rigidActive.setZero(P, m_nm);
+  m_rigidPassive.setZero(P, m_nm);
+  m_targetRows.resize(P, m_nr);
+  for (int p = 0; p < P; ++p) {
+    for (int i = 0; i < m_nm; ++i) {
+      if (options.compliant[i]) continue;
+      const RigidTendonForce f = calcRigidTendonForce(options.muscles[i], m_points[p].pathLength[i],
+                                                      m_points[p].pathSpeed[i]);
+      m_rigidActive(p, i) = f.active;
+      m_rigidPassive(p, i) = f.passive;
+    }
+    m_targetRows.row(p) = m_points[p].target.transpose();
+    for (size_t e = 0; e < m_torque.rows.size(); ++e) {
+      const int i = m_torque.cols[e];
+      if (i >= m_nm || options.compliant[i]) continue;
+      m_targetRows(p, m_torque.rows[e]) -= m_points[p].torqueCoefficients[e] *
+                                           m_rigidPassive(p, i) /
+                                           options.muscles[i].maxIsometricForce;
+    }
+  }
+  buildDefects();
+  m_numConstraints = P * m_np + static_cast<int>(m_defects.size()) * (m_nm + m_nc);
+  if (options.initialActivationFromExcitation) {
+    m_initialRow = m_numConstraints;
+    m_numConstraints += m_nm;
+  }
+  buildJacobianStructure();
+  buildHessianStructure();
+}
+
+void OptimalControlProblem::buildDefects() {
+  const int P = numPoints();
+  const int first = P * m_np, block = m_nm + m_nc;
+  m_weights.setZero(P);
+  auto add = [&](std::initializer_list<int> pts, std::initializer_list<double> alpha,
+                 std::initializer_list<double> beta) {
+    Defect d;
+    d.row0 = first + static_cast<int>(m_defects.size()) * block;
+    d.n = static_cast<int>(pts.size());
+    std::copy(pts.begin(), pts.end(), d.point);
+    std::copy(alpha.begin(), alpha.end(), d.alpha);
+    std::copy(beta.begin(), beta.end(), d.beta);
+    m_defects.push_back(d);
+  };
+  if (m_options.scheme == TranscriptionScheme::Trapezoidal) {
+    for (int k = 0; k + 1 < P; ++k) {
+      const double h = m_points[k + 1].time - m_points[k].time;
+      add({k, k + 1}, {-1.0, 1.0}, {-0.5 * h, -0.5 * h});
+      m_weights[k] += 0.5 * h;
+      m_weights[k + 1] += 0.5 * h;
+    }
+    return;
+  }
+  for (int k = 0; k + 2 < P; k += 2) {
+    const double h = m_points[k + 2].time - m_points[k].time;
+    // Simpson quadrature of the derivative, then the Hermite cubic through the midpoint
+    add({k, k + 1, k + 2}, {-1.0, 0.0, 1.0}, {-h / 6.0, -4.0 * h / 6.0, -h / 6.0});
+    add({k, k + 1, k + 2}, {-0.5, 1.0, -0.5}, {-h / 8.0, 0.0, h / 8.0});
+    m_weights[k] += h / 6.0;
+    m_weights[k + 1] += 4.0 * h / 6.0;
+    m_weights[k + 2] += h / 6.0;
+  }
+}
+
+int OptimalControlProblem::torqueVariable(int p, int e) const {
+  const int col = m_torque.cols[e];
+  if (col >= m_nm) return reserve(p, col - m_nm);
+  return m_options.compliant[col] ? tendonForce(p, col) : activation(p, col);
+}
+
+double OptimalControlProblem::torqueCoefficient(int p, int e) const {
+  const int col = m_torque.cols[e];
+  const double c = m_points[p].torqueCoefficients[e];
+  if (col >= m_nm || m_options.compliant[col]) return c;
+  return c * m_rigidActive(p, col) / m_options.muscles[col].maxIsometricForce;
+}
+
+void OptimalControlProblem::buildJacobianStructure() {
+  const int P = numPoints();
+  auto push = [&](int row, int col) {
+    m_jac.rows.push_back(row);
+    m_jac.cols.push_back(col);
+  };
+  for (int p = 0; p < P; ++p) {
+    for (int i : m_compliantMuscle) {
+      const int row = equilibriumRow(p, i);
+      push(row, activation(p, i));
+      push(row, tendonForce(p, i));
+      push(row, tendonForceRate(p, i));
+    }
+    for (size_t e = 0; e < m_torque.rows.size(); ++e)
+      push(torqueRow(p, m_torque.rows[e]), torqueVariable(p, static_cast<int>(e)));
+  }
+  for (const Defect& d : m_defects) {
+    for (int i = 0; i < m_nm; ++i)
+      for (int t = 0; t < d.n; ++t) {
+        push(d.row0 + i, activation(d.point[t], i));
+        push(d.row0 + i, excitation(d.point[t], i));
+      }
+    for (int c = 0; c < m_nc; ++c)
+      for (int t = 0; t < d.n; ++t) {
+        const int i = m_compliantMuscle[c];
+        push(d.row0 + m_nm + c, tendonForce(d.point[t], i));
+        push(d.row0 + m_nm + c, tendonForceRate(d.point[t], i));
+      }
+  }
+  if (m_initialRow >= 0)
+    for (int i = 0; i < m_nm; ++i) {
+      push(m_initialRow + i, activation(0, i));
+      push(m_initialRow + i, excitation(0, i));
+    }
+}
+
+void OptimalControlProblem::buildHessianStructure() {
+  for (int p = 0; p < numPoints(); ++p) {
+    for (int i = 0; i < m_nm; ++i) {
+      // lower triangle of the block over (a, F̃_T, e, dF̃_T/dt), ascending variable indices
+      std::vector<int> v = {activation(p, i), excitation(p, i)};
+      if (m_options.compliant[i])
+        v = {activation(p, i), tendonForce(p, i), excitation(p, i), tendonForceRate(p, i)};
+      for (size_t r = 0; r < v.size(); ++r)
+        for (size_t c = 0; c <= r; ++c) {
+          m_hess.rows.push_back(v[r]);
+          m_hess.cols.push_back(v[c]);
+        }
+    }
+    for (int k = 0; k < m_nres; ++k) {
+      m_hess.rows.push_back(reserve(p, k));
+      m_hess.cols.push_back(reserve(p, k));
+    }
+  }
+}
+
+void OptimalControlProblem::boundsImpl(VecRef xl, VecRef xu, VecRef cl, VecRef cu) const {
+  const OptimalControlOptions& o = m_options;
+  for (int p = 0; p < numPoints(); ++p) {
+    for (int i = 0; i < m_nm; ++i) {
+      xl[activation(p, i)] = xl[excitation(p, i)] = o.minActivation[i];
+      xu[activation(p, i)] = xu[excitation(p, i)] = o.maxActivation[i];
+      if (!o.compliant[i]) continue;
+      xl[tendonForce(p, i)] = 0.0;
+      xu[tendonForce(p, i)] = o.maxNormTendonForce;
+      xl[tendonForceRate(p, i)] = -o.maxNormTendonForceRate;
+      xu[tendonForceRate(p, i)] = o.maxNormTendonForceRate;
+    }
+    for (int k = 0; k < m_nres; ++k) {
+      xl[reserve(p, k)] = o.reserveMin[k];
+      xu[reserve(p, k)] = o.reserveMax[k];
+    }
+    for (int r = 0; r < m_nr; ++r) cl[torqueRow(p, r)] = cu[torqueRow(p, r)] = m_targetRows(p, r);
+  }
+  // equilibria, defects and a(t0) = e(t0) are equalities to zero
+  for (int p = 0; p < numPoints(); ++p)
+    for (int i : m_compliantMuscle) cl[equilibriumRow(p, i)] = cu[equilibriumRow(p, i)] = 0.0;
+  const int first = numPoints() * m_np;
+  cl.tail(m_numConstraints - first).setZero();
+  cu.tail(m_numConstraints - first).setZero();
+}
+
+OptimalControlObjective OptimalControlProblem::calcObjectiveParts(const ConstVecRef& x) const {
+  OptimalControlObjective f;
+  for (int p = 0; p < numPoints(); ++p) {
+    const double w = m_weights[p];
+    for (int i = 0; i < m_nm; ++i) {
+      const double e = x[excitation(p, i)];
+      f.excitation += w * e * e;
+      if (m_options.emgWeight > 0.0) {
+        const double d = x[activation(p, i)] - m_points[p].emgTarget[i];
+        f.emg += w * m_emgMask[i] * d * d;
+      }
+      if (m_options.compliant[i]) {
+        const double r = x[tendonForceRate(p, i)];
+        f.tendonForceRate += w * m_options.tendonForceRateWeight * r * r;
+      }
+    }
+    for (int k = 0; k < m_nres; ++k) {
+      const double c = x[reserve(p, k)];
+      f.reserves += w * m_options.reserveWeight * c * c;
+    }
+  }
+  return f;
+}
+
+double OptimalControlProblem::objectiveImpl(const ConstVecRef& x) const {
+  return calcObjectiveParts(x).total();
+}
+
+void OptimalControlProblem::gradientImpl(const ConstVecRef& x, VecRef g) const {
+  g.setZero();
+  for (int p = 0; p < numPoints(); ++p) {
+    const double w = m_weights[p];
+    for (int i = 0; i < m_nm; ++i) {
+      g[excitation(p, i)] = 2.0 * w * x[excitation(p, i)];
+      if (m_options.emgWeight > 0.0)
+        g[activation(p, i)] =
+            2.0 * w * m_emgMask[i] * (x[activation(p, i)] - m_points[p].emgTarget[i]);
+      if (m_options.compliant[i])
+        g[tendonForceRate(p, i)] =
+            2.0 * w * m_options.tendonForceRateWeight * x[tendonForceRate(p, i)];
+    }
+    for (int k = 0; k < m_nres; ++k)
+      g[reserve(p, k)] = 2.0 * w * m_options.reserveWeight * x[reserve(p, k)];
+  }
+}
+
+void OptimalControlProblem::constraintsImpl(const ConstVecRef& x, VecRef c) const {
+  const OptimalControlOptions& o = m_options;
+  for (int p = 0; p < numPoints(); ++p) {
+    const CollocationPoint& pt = m_points[p];
+    for (int i : m_compliantMuscle)
+      c[equilibriumRow(p, i)] =
+          calcTendonEquilibrium(o.muscles[i], pt.pathLength[i], pt.pathSpeed[i],
+                                x[activation(p, i)], x[tendonForce(p, i)], x[tendonForceRate(p, i)])
+              .residual;
+    for (int r = 0; r < m_nr; ++r) c[torqueRow(p, r)] = 0.0;
+    for (size_t e = 0; e < m_torque.rows.size(); ++e) {
+      const int k = static_cast<int>(e);
+      c[torqueRow(p, m_torque.rows[e])] += torqueCoefficient(p, k) * x[torqueVariable(p, k)];
+    }
+  }
+  for (const Defect& d : m_defects) {
+    for (int i = 0; i < m_nm; ++i) {
+      double v = 0.0;
+      for (int t = 0; t < d.n; ++t) {
+        const int p = d.point[t];
+        v += d.alpha[t] * x[activation(p, i)];
+        if (d.beta[t] != 0.0)
+          v += d.beta[t] *
+               calcActivationRate(x[activation(p, i)], x[excitation(p, i)], o.activation).value;
+      }
+      c[d.row0 + i] = v;
+    }
+    for (int cc = 0; cc < m_nc; ++cc) {
+      const int i = m_compliantMuscle[cc];
+      double v = 0.0;
+      for (int t = 0; t < d.n; ++t)
+        v += d.alpha[t] * x[tendonForce(d.point[t], i)] +
+             d.beta[t] * x[tendonForceRate(d.point[t], i)];
+      c[d.row0 + m_nm + cc] = v;
+    }
+  }
+  if (m_initialRow >= 0)
+    for (int i = 0; i < m_nm; ++i) c[m_initialRow + i] = x[activation(0, i)] - x[excitation(0, i)];
+}
+
+void OptimalControlProblem::jacobianValuesImpl(const ConstVecRef& x, VecRef values) const {
+  const OptimalControlOptions& o = m_options;
+  int k = 0;
+  for (int p = 0; p < numPoints(); ++p) {
+    const CollocationPoint& pt = m_points[p];
+    for (int i : m_compliantMuscle) {
+      const TendonEquilibrium eq = calcTendonEquilibrium(
+          o.muscles[i], pt.pathLength[i], pt.pathSpeed[i], x[activation(p, i)],
+          x[tendonForce(p, i)], x[tendonForceRate(p, i)]);
+      values[k++] = eq.gradient[0];
+      values[k++] = eq.gradient[1];
+      values[k++] = eq.gradient[2];
+    }
+    for (size_t e = 0; e < m_torque.rows.size(); ++e)
+      values[k++] = torqueCoefficient(p, static_cast<int>(e));
+  }
+  for (const Defect& d : m_defects) {
+    for (int i = 0; i < m_nm; ++i)
+      for (int t = 0; t < d.n; ++t) {
+        const int p = d.point[t];
+        double da = 0.0, de = 0.0;
+        if (d.beta[t] != 0.0) {
+          const ActivationRate r =
+              calcActivationRate(x[activation(p, i)], x[excitation(p, i)], o.activation);
+          da = r.da;
+          de = r.de;
+        }
+        values[k++] = d.alpha[t] + d.beta[t] * da;
+        values[k++] = d.beta[t] * de;
+      }
+    for (int c = 0; c < m_nc; ++c)
+      for (int t = 0; t < d.n; ++t) {
+        values[k++] = d.alpha[t];
+        values[k++] = d.beta[t];
+      }
+  }
+  if (m_initialRow >= 0)
+    for (int i = 0; i < m_nm; ++i) {
+      values[k++] = 1.0;
+      values[k++] = -1.0;
+    }
+  SINEW_ASSERT(k == m_jac.size());
+}
+
+void OptimalControlProblem::hessianValuesImpl(const ConstVecRef& x, double objFactor,
+                                              const ConstVecRef& lambda, VecRef values) const {
+  const OptimalControlOptions& o = m_options;
+  const int P = numPoints();
+  // γ(p, i): the activation-rate terms' multiplier sum Σ λ_row β_t at each point
+  Eigen::MatrixXd gamma = Eigen::MatrixXd::Zero(P, m_nm);
+  for (const Defect& d : m_defects)
+    for (int i = 0; i < m_nm; ++i)
+      for (int t = 0; t < d.n; ++t) gamma(d.point[t], i) += lambda[d.row0 + i] * d.beta[t];
+  int k = 0;
+  for (int p = 0; p < P; ++p) {
+    const CollocationPoint& pt = m_points[p];
+    const double w = objFactor * m_weights[p];
+    for (int i = 0; i < m_nm; ++i) {
+      const ActivationRate r =
+          calcActivationRate(x[activation(p, i)], x[excitation(p, i)], o.activation);
+      // local block over (a, F̃_T, e, dF̃_T/dt) or (a, e)
+      const bool compliant = o.compliant[i];
+      const int ia = 0, iF = 1, ie = compliant ? 2 : 1, iD = 3;
+      Eigen::Matrix4d H = Eigen::Matrix4d::Zero();
+      H(ia, ia) += gamma(p, i) * r.daa + 2.0 * w * m_emgMask[i];
+      H(ie, ia) += gamma(p, i) * r.dae;
+      H(ie, ie) += gamma(p, i) * r.dee + 2.0 * w;
+      if (compliant) {
+        const double l = lambda[equilibriumRow(p, i)];
+        const TendonEquilibrium eq = calcTendonEquilibrium(
+            o.muscles[i], pt.pathLength[i], pt.pathSpeed[i], x[activation(p, i)],
+            x[tendonForce(p, i)], x[tendonForceRate(p, i)]);
+        const int map[3] = {ia, iF, iD};
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b)
+            if (map[a] >= map[b]) H(map[a], map[b]) += l * eq.hessian(a, b);
+        H(iD, iD) += 2.0 * w * o.tendonForceRateWeight;
+      }
+      const int n = compliant ? 4 : 2;
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b <= a; ++b) values[k++] = H(a, b);
+    }
+    for (int j = 0; j < m_nres; ++j) values[k++] = 2.0 * w * o.reserveWeight;
+  }
+  SINEW_ASSERT(k == m_hess.size());
+}
+
+Eigen::VectorXd OptimalControlProblem::calcTendonForces(const ConstVecRef& x, int p) const {
+  Eigen::VectorXd f(m_nm);
+  for (int i = 0; i < m_nm; ++i) {
+    const double fmax = m_options.muscles[i].maxIsometricForce;
+    f[i] = m_options.compliant[i]
+               ? fmax * x[tendonForce(p, i)]
+               : x[activation(p, i)] * m_rigidActive(p, i) + m_rigidPassive(p, i);
+  }
+  return f;
+}
+
+std::vector<FiberState> OptimalControlProblem::calcFibers(const ConstVecRef& x, int p) const {
+  std::vector<FiberState> out(m_nm);
+  const CollocationPoint& pt = m_points[p];
+  for (int i = 0; i < m_nm; ++i) {
+    const DeGrooteFreglyMuscle& m = m_options.muscles[i];
+    out[i] = m_options.compliant[i]
+                 ? calcTendonEquilibrium(m, pt.pathLength[i], pt.pathSpeed[i], x[activation(p, i)],
+                                         x[tendonForce(p, i)], x[tendonForceRate(p, i)])
+                       .fiber
+                 : calcRigidTendonForce(m, pt.pathLength[i], pt.pathSpeed[i]).fiber;
+  }
+  return out;
+}
+
+double OptimalControlProblem::calcMaxEquilibriumResidual(const ConstVecRef& x) const {
+  double worst = 0.0;
+  for (int p = 0; p < numPoints(); ++p)
+    for (int i : m_compliantMuscle)
+      worst = std::max(
+          worst, std::abs(calcTendonEquilibrium(m_options.muscles[i], m_points[p].pathLength[i],
+                                                m_points[p].pathSpeed[i], x[activation(p, i)],
+                                                x[tendonForce(p, i)], x[tendonForceRate(p, i)])
+                              .residual));
+  return worst;
+}
+
+Eigen::VectorXd OptimalControlProblem::calcTorqueResiduals(const ConstVecRef& x, int p) const {
+  Eigen::VectorXd r = -m_targetRows.row(p).transpose();
+  for (size_t e = 0; e < m_torque.rows.size(); ++e) {
+    const int k = static_cast<int>(e);
+    r[m_torque.rows[e]] += torqueCoefficient(p, k) * x[torqueVariable(p, k)];
+  }
+  return r;
+}
+
+}  // namespace sinew

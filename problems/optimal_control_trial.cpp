@@ -1,0 +1,323 @@
+// optimal_control_trial.cpp: collocation points, per-point dynamics, initial guess, solve, results.
+#include "problems/optimal_control_trial.h"
+
+#include "model/coupling.h"
+#include "model/dynamics.h"
+#include "model/errors.h"
+#include "model/kinematics.h"
+#include "model/moment_arms.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <sstream>
+
+namespace sinew {
+namespace {
+
+struct PointState {
+  Eigen::VectorXd q, u, udot;
+  std::vector<ExternalLoad> loads;
+};
+
+/** The prescribed motion at time t: a frame's own values at a frame time, else cubic Hermite q
+ * (from q, u) and u (from u, u̇) and linear u̇ and loads between the two frames around t. */
+PointState interpolateKinematics(const Model& model, const TrialKinematics& kin, double t) {
+  const int nf = kin.numFrames();
+  const double tol = 1e-9;
+  int k = static_cast<int>(std::upper_bound(kin.time.data(), kin.time.data() + nf, t + tol) -
+                           kin.time.data()) -
+          1;
+  k = std::clamp(k, 0, nf - 1);
+  PointState s;
+  if (std::abs(t - kin.time[k]) <= tol || k == nf - 1) {
+    s.q = kin.q.row(k).transpose();
+    s.u = kin.u.row(k).transpose();
+    s.udot = kin.udot.row(k).transpose();
+    s.loads = kin.loads[k];
+    return s;
+  }
+  const double h = kin.time[k + 1] - kin.time[k], x = (t - kin.time[k]) / h;
+  const double h00 = 2 * x * x * x - 3 * x * x + 1, h10 = x * x * x - 2 * x * x + x;
+  const double h01 = -2 * x * x * x + 3 * x * x, h11 = x * x * x - x * x;
+  const auto q0 = kin.q.row(k).transpose(), q1 = kin.q.row(k + 1).transpose();
+  const auto u0 = kin.u.row(k).transpose(), u1 = kin.u.row(k + 1).transpose();
+  const auto a0 = kin.udot.row(k).transpose(), a1 = kin.udot.row(k + 1).transpose();
+  s.q = h00 * q0 + h10 * h * u0 + h01 * q1 + h11 * h * u1;
+  s.u = h00 * u0 + h10 * h * a0 + h01 * u1 + h11 * h * a1;
+  s.udot = (1 - x) * a0 + x * a1;
+  applyCouplings(model, s.q, s.u);
+  s.loads = kin.loads[k];
+  for (size_t l = 0; l < s.loads.size() && l < kin.loads[k + 1].size(); ++l) {
+    const ExternalLoad& b = kin.loads[k + 1][l];
+    ExternalLoad& a = s.loads[l];
+    a.force = (1 - x) * a.force + x * b.force;
+    a.point = (1 - x) * a.point + x * b.point;
+    a.torque = (1 - x) * a.torque + x * b.torque;
+  }
+  return s;
+}
+
+double elapsed(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+}  // namespace
+
+TendonCompliance parseTendonCompliance(const std::string& name) {
+  if (name == "model") return TendonCompliance::AsModel;
+  if (name == "rigid") return TendonCompliance::Rigid;
+  if (name == "compliant") return TendonCompliance::Compliant;
+  throw InputError("unknown tendon option '" + name +
+                   "', expected 'model', 'rigid' or 'compliant'");
+}
+
+Eigen::VectorXd calcCollocationTimes(const TrialKinematics& kin, double meshInterval,
+                                     TranscriptionScheme scheme) {
+  const int nf = kin.numFrames();
+  if (nf < 2)
+    throw InputError("optimal control: the trial has " + std::to_string(nf) +
+                     " frame(s); collocation needs at least two");
+  const double t0 = kin.time[0], t1 = kin.time[nf - 1], T = t1 - t0;
+  if (!(meshInterval > 0.0) || !std::isfinite(meshInterval))
+    throw InputError("optimal control: the mesh interval must be > 0 s, got " +
+                     std::to_string(meshInterval));
+  if (meshInterval > T * (1.0 + 1e-9)) {
+    std::ostringstream s;
+    s << "optimal control: the mesh interval " << meshInterval << " s is longer than the trial ("
+      << T << " s, from " << t0 << " to " << t1 << " s)";
+    throw InputError(s.str());
+  }
+  const int n = std::max(1, static_cast<int>(std::lround(T / meshInterval)));
+  const int perInterval = scheme == TranscriptionScheme::HermiteSimpson ? 2 : 1;
+  Eigen::VectorXd times(n * perInterval + 1);
+  for (int k = 0; k < times.size(); ++k)
+    times[k] = t0 + T * static_cast<double>(k) / (n * perInterval);
+  times[times.size() - 1] = t1;
+  return times;
+}
+
+std::vector<char> selectCompliantTendons(const Model& model, TendonCompliance tendon) {
+  const Muscles& m = model.muscles();
+  std::vector<char> compliant(model.nm(), 0);
+  for (int i = 0; i < model.nm(); ++i) {
+    const bool hasTendon = m.tendonSlackLength[i] > 0.0;
+    switch (tendon) {
+      case TendonCompliance::Rigid:
+        break;
+      case TendonCompliance::Compliant:
+        if (!hasTendon)
+          throw InputError(m.where[i].str() + ": muscle '" + m.names[i] +
+                           "' has no tendon slack length, so it cannot have a compliant tendon "
+                           "(give tendon_slack_length or use --tendon rigid)");
+        compliant[i] = 1;
+        break;
+      case TendonCompliance::AsModel:
+        compliant[i] = m.opensim.empty() ? hasTendon : !m.opensim[i].ignoreTendonCompliance;
+        if (compliant[i] && !hasTendon)
+          throw InputError(m.where[i].str() + ": muscle '" + m.names[i] +
+                           "' has a compliant tendon but no tendon slack length");
+        break;
+    }
+  }
+  return compliant;
+}
+
+OptimalControlTrialResult solveOptimalControl(const Model& model, const TrialKinematics& kin,
+                                              const OptimalControlRunOptions& options,
+                                              const Eigen::MatrixXd& emgTargets) {
+  const auto setupStart = std::chrono::steady_clock::now();
+  const int nm = model.nm(), nu = model.nu();
+  options.activation.validate();
+  options.problem.validate(model);
+  OptimalControlTrialResult out;
+  const Eigen::VectorXd times = calcCollocationTimes(kin, options.meshInterval, options.scheme);
+  const int P = static_cast<int>(times.size());
+  out.meshIntervals = options.scheme == TranscriptionScheme::HermiteSimpson ? (P - 1) / 2 : P - 1;
+  const bool emg = options.problem.emgWeight > 0.0;
+  if (emg && (emgTargets.rows() != P || emgTargets.cols() != nm))
+    throw InputError("optimal control: EMG targets are " + std::to_string(emgTargets.rows()) +
+                     " x " + std::to_string(emgTargets.cols()) + ", expected " + std::to_string(P) +
+                     " x " + std::to_string(nm));
+  out.compliant = selectCompliantTendons(model, options.tendon);
+
+  // the torque rows: static optimisation's structure with F = F_max (so its Jacobian is r F_max
+  // on the muscles and s f' on the reserves, its targets the reduced τ)
+  StaticOptimizationOptions rowOptions = options.problem;
+  rowOptions.muscleModel = MuscleModel::MaxIsometric;
+  rowOptions.forceScale.resize(0);
+  rowOptions.emgWeight = 0.0;
+  Workspace ws(model);
+  std::unique_ptr<StaticOptimizationProblem> rows;
+  std::vector<CollocationPoint> points(P);
+  std::vector<StaticOptimizationFrame> frames(P);
+  out.time = times;
+  out.tau.resize(P, nu);
+  for (int p = 0; p < P; ++p) {
+    const double t = times[p];
+    const PointState s = interpolateKinematics(model, kin, t);
+    calcKinematics(model, ws, s.q, s.u);
+    calcMuscleKinematics(model, ws);
+    const Eigen::VectorXd tau = calcInverseDynamics(model, ws, s.udot, s.loads);
+    if (!rows)
+      rows = std::make_unique<StaticOptimizationProblem>(model, ws, tau, rowOptions, t);
+    else
+      rows->update(ws, tau, t);
+    CollocationPoint& c = points[p];
+    c.time = t;
+    c.pathLength = ws.muscleLength;
+    c.pathSpeed = ws.muscleSpeed;
+    c.torqueCoefficients.resize(rows->jacobianStructure().size());
+    rows->jacobianValues(Eigen::VectorXd::Zero(rows->numVariables()), c.torqueCoefficients);
+    c.target = rows->rowTarget();
+    if (emg) c.emgTarget = emgTargets.row(p).transpose();
+    out.tau.row(p) = rows->tau().transpose();
+    out.maxUnactuatedTorque = std::max(out.maxUnactuatedTorque, rows->calcUnactuatedTorque());
+    StaticOptimizationFrame& f = frames[p];
+    f.time = t;
+    f.q = s.q;
+    f.u = s.u;
+    f.udot = s.udot;
+    f.tau = tau;
+    f.loads = s.loads;
+    f.emgTarget = c.emgTarget;
+  }
+  TorqueRows torqueRows;
+  torqueRows.numRows = rows->numConstraints();
+  torqueRows.rows = rows->jacobianStructure().rows;
+  torqueRows.cols = rows->jacobianStructure().cols;
+  out.rowCoordinates = rows->rowCoordinates();
+  out.reserveCoordinates = rows->reserveCoordinates();
+  out.unactuatedCoordinates = rows->unactuatedCoordinates();
+  const Eigen::VectorXd strengths = rows->reserveStrengths();
+  const int nres = rows->numReserves();
+
+  // the problem's options: muscles, bounds (as static optimisation's), weights
+  OptimalControlOptions o;
+  o.scheme = options.scheme;
+  o.activation = options.activation;
+  o.compliant = out.compliant;
+  for (int i = 0; i < nm; ++i) {
+    DeGrooteFreglyMuscle m = makeDeGrooteFreglyMuscle(model.muscles(), i);
+    m.passiveFiberForce = options.passiveFiberForces;
+    m.fiberDamping = options.fiberDamping;
+    o.muscles.push_back(m);
+  }
+  const Muscles& mus = model.muscles();
+  const StaticOptimizationOptions& so = options.problem;
+  o.minActivation = so.minActivation.size()    ? so.minActivation
+                    : mus.minActivation.size() ? mus.minActivation
+                                               : Eigen::VectorXd::Zero(nm);
+  o.maxActivation = so.maxActivation.size()    ? so.maxActivation
+                    : mus.maxActivation.size() ? mus.maxActivation
+                                               : Eigen::VectorXd::Ones(nm);
+  const double inf = std::numeric_limits<double>::infinity();
+  o.reserveMin = Eigen::VectorXd::Constant(nres, -inf);
+  o.reserveMax = Eigen::VectorXd::Constant(nres, inf);
+  const std::vector<int>& root = model.rootCoordinates();
+  for (int k = 0; k < nres; ++k) {
+    const int j = out.reserveCoordinates[k];
+    const bool isRoot = std::find(root.begin(), root.end(), j) != root.end();
+    if (!isRoot && so.coordinateReserveMin.size() == nu) {
+      o.reserveMin[k] = so.coordinateReserveMin[j];
+      o.reserveMax[k] = so.coordinateReserveMax[j];
+    }
+  }
+  o.reserveWeight = so.reserveWeight;
+  o.tendonForceRateWeight = options.tendonForceRateWeight;
+  o.emgWeight = so.emgWeight;
+  o.emgMask = so.emgMask;
+  o.initialActivationFromExcitation = options.initialActivationFromExcitation;
+  const OptimalControlProblem problem(o, torqueRows, std::move(points));
+
+  // initial guess: static optimisation with the same curves, rigid tendons, at every point
+  StaticOptimizationRunOptions guess;
+  guess.problem = so;
+  guess.problem.muscleModel = MuscleModel::DeGrooteFregly;
+  guess.problem.activationExponent = 2.0;
+  guess.solver = "fast";
+  guess.checkFeasibility = false;
+  const StaticOptimizationTrialResult sor = solveStaticOptimization(model, frames, guess);
+  out.staticActivation.resize(P, nm);
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(problem.numVariables());
+  Eigen::MatrixXd guessForce(P, nm);
+  for (int p = 0; p < P; ++p) {
+    const StaticOptimizationFrameResult& r = sor.frames[p];
+    const bool usable = r.activations.size() == nm && r.activations.allFinite();
+    for (int i = 0; i < nm; ++i) {
+      const double a =
+          std::clamp(usable ? r.activations[i] : 0.05, o.minActivation[i], o.maxActivation[i]);
+      out.staticActivation(p, i) = usable ? r.activations[i] : std::nan("");
+      x0[problem.activation(p, i)] = x0[problem.excitation(p, i)] = a;
+      guessForce(p, i) =
+          usable && r.forces.size() == nm
+              ? std::clamp(r.forces[i] / o.muscles[i].maxIsometricForce, 0.0, o.maxNormTendonForce)
+              : 0.05;
+      if (out.compliant[i]) x0[problem.tendonForce(p, i)] = guessForce(p, i);
+    }
+    for (int k = 0; k < nres && usable && r.reserves.size() == nres; ++k)
+      x0[problem.reserve(p, k)] =
+          std::clamp(r.reserves[k] / strengths[k], o.reserveMin[k], o.reserveMax[k]);
+  }
+  // tendon force rates by differences of the guessed forces
+  for (int p = 0; p < P; ++p) {
+    const int a = std::max(0, p - 1), b = std::min(P - 1, p + 1);
+    for (int i = 0; i < nm; ++i) {
+      if (!out.compliant[i]) continue;
+      const double d = (guessForce(b, i) - guessForce(a, i)) / (times[b] - times[a]);
+      x0[problem.tendonForceRate(p, i)] =
+          std::clamp(d, -o.maxNormTendonForceRate, o.maxNormTendonForceRate);
+    }
+  }
+  out.setupSeconds = elapsed(setupStart);
+
+  // the solve
+  const std::unique_ptr<Optimizer> ipopt = makeOptimizer("ipopt");
+  const auto solveStart = std::chrono::steady_clock::now();
+  out.solve = ipopt->solve(problem, x0, options.solve);
+  out.solveSeconds = elapsed(solveStart);
+
+  // results per point
+  const Eigen::VectorXd& x = out.solve.x;
+  out.objective = problem.calcObjectiveParts(x);
+  out.activation.resize(P, nm);
+  out.excitation.resize(P, nm);
+  out.tendonForce.resize(P, nm);
+  out.normTendonForce.resize(P, nm);
+  out.fiberLength.resize(P, nm);
+  out.fiberVelocity.resize(P, nm);
+  out.reserves.resize(P, nres);
+  std::map<int, UnmatchedCoordinate> unmatched;
+  for (int p = 0; p < P; ++p) {
+    const Eigen::VectorXd force = problem.calcTendonForces(x, p);
+    const std::vector<FiberState> fibers = problem.calcFibers(x, p);
+    for (int i = 0; i < nm; ++i) {
+      out.activation(p, i) = x[problem.activation(p, i)];
+      out.excitation(p, i) = x[problem.excitation(p, i)];
+      out.tendonForce(p, i) = force[i];
+      out.normTendonForce(p, i) = force[i] / o.muscles[i].maxIsometricForce;
+      out.fiberLength(p, i) = fibers[i].length;
+      out.fiberVelocity(p, i) = fibers[i].velocity;
+    }
+    for (int k = 0; k < nres; ++k) out.reserves(p, k) = strengths[k] * x[problem.reserve(p, k)];
+    const Eigen::VectorXd res = problem.calcTorqueResiduals(x, p);
+    for (Eigen::Index r = 0; r < res.size(); ++r) {
+      const double v = std::abs(res[r]);
+      out.maxTorqueResidual = std::max(out.maxTorqueResidual, v);
+      if (!(v <= options.unmatchedTolerance)) {
+        UnmatchedCoordinate& u = unmatched[out.rowCoordinates[r]];
+        u.coordinate = out.rowCoordinates[r];
+        u.times.push_back(times[p]);
+        u.worst = std::max(u.worst, v);
+      }
+    }
+  }
+  for (const auto& entry : unmatched) out.unmatched.push_back(entry.second);
+  out.maxEquilibriumResidual = problem.calcMaxEquilibriumResidual(x);
+  return out;
+}
+
+}  // namespace sinew

@@ -1,0 +1,182 @@
+// degroote_fregly_test.cpp: the DeGrooteFregly2016 curves, activation dynamics and tendon
+// equilibrium of model/degroote_fregly.h.
+// References: the curves' defining points (De Groote et al. 2016: f_L peaks near 1 at l̃ = 1,
+// f_V(0) = 1, f_V(−1) = 0, f_T(1) = 0, f_PE(1 + e0) = 1); first and second derivatives against
+// central differences (h = 1e-5 on O(1) arguments: truncation ~1e-10, rounding ~1e-11; second
+// derivatives are differenced from the exact first ones, so the same bound holds, and 1e-6 to
+// 1e-7 relative leaves room for the steep curves); the compliant equilibrium against the
+// rigid-tendon force with the tendon held at the length the force gives (two independent code paths
+// must agree to rounding).
+#include "model/degroote_fregly.h"
+
+#include "model/errors.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+namespace sinew {
+namespace {
+
+constexpr double kH = 1e-5;
+
+/** Checks a curve's d1 and d2 against central differences of value and d1 at x. */
+void expectCurveDerivatives(const std::function<CurvePoint(double)>& f, double x,
+                            const char* name) {
+  const CurvePoint c = f(x), p = f(x + kH), m = f(x - kH);
+  const double scale1 = 1.0 + std::abs(c.d1), scale2 = 1.0 + std::abs(c.d2);
+  EXPECT_NEAR(c.d1, (p.value - m.value) / (2 * kH), 1e-7 * scale1) << name << " at " << x;
+  EXPECT_NEAR(c.d2, (p.d1 - m.d1) / (2 * kH), 1e-7 * scale2) << name << " at " << x;
+}
+
+TEST(DeGrooteFregly, CurvesPassThroughTheirDefiningPoints) {
+  EXPECT_NEAR(degroote::activeForceLength(1.0).value, 1.0, 0.01);
+  EXPECT_LT(degroote::activeForceLength(0.4).value, 0.15);
+  EXPECT_LT(degroote::activeForceLength(1.8).value, 0.1);
+  EXPECT_NEAR(degroote::forceVelocity(0.0).value, 1.0, 1e-4);
+  EXPECT_NEAR(degroote::forceVelocity(-1.0).value, 0.0, 1e-12);
+  EXPECT_GT(degroote::forceVelocity(1.0).value, 1.3);  // eccentric plateau near 1.4-1.8
+  EXPECT_NEAR(degroote::passiveForceLength(0.2).value, 0.0, 1e-15);
+  EXPECT_NEAR(degroote::passiveForceLength(1.6).value, 1.0, 1e-12);
+  EXPECT_NEAR(degroote::passiveForceLength(1.5, 0.5).value, 1.0, 1e-12);
+  EXPECT_NEAR(degroote::tendonForceLength(1.0, 35.0).value, 0.0, 1e-15);
+  const double kT = degroote::tendonStiffnessFromStrain(0.049);
+  EXPECT_NEAR(degroote::tendonForceLength(1.049, kT).value, 1.0, 1e-12);
+  EXPECT_NEAR(degroote::tendonStiffnessFromStrain(std::log(6.0) / 35.0), 35.0, 1e-12);
+  for (double f : {0.0, 0.3, 1.0, 2.5}) {
+    const double l = degroote::tendonLengthFromForce(f, 35.0).value;
+    EXPECT_NEAR(degroote::tendonForceLength(l, 35.0).value, f, 1e-12) << f;
+  }
+  // f_V increases, f_T increases
+  for (double v = -1.0; v < 1.0; v += 0.05) EXPECT_GT(degroote::forceVelocity(v).d1, 0.0) << v;
+}
+
+TEST(DeGrooteFregly, CurveDerivativesMatchFiniteDifferences) {
+  for (double l = 0.3; l < 1.9; l += 0.07) {
+    expectCurveDerivatives(degroote::activeForceLength, l, "f_L");
+    expectCurveDerivatives([](double x) { return degroote::passiveForceLength(x, 0.6); }, l,
+                           "f_PE");
+  }
+  for (double v = -1.2; v < 1.2; v += 0.09)
+    expectCurveDerivatives(degroote::forceVelocity, v, "f_V");
+  for (double l = 0.98; l < 1.07; l += 0.01)
+    expectCurveDerivatives([](double x) { return degroote::tendonForceLength(x, 35.0); }, l, "f_T");
+  for (double f = 0.0; f < 3.0; f += 0.2)
+    expectCurveDerivatives([](double x) { return degroote::tendonLengthFromForce(x, 35.0); }, f,
+                           "l_T(F)");
+}
+
+TEST(DeGrooteFregly, ActivationRateIsTheFirstOrderFormWithExactDerivatives) {
+  const SmoothActivationDynamics dyn;
+  // far from a switch the tanh is saturated: activation and deactivation time constants
+  const ActivationRate up = calcActivationRate(0.2, 1.0, dyn);
+  EXPECT_NEAR(up.value, 0.8 / (0.015 * (0.5 + 1.5 * 0.2)), 1e-6 * up.value);
+  const ActivationRate down = calcActivationRate(0.8, 0.0, dyn);
+  EXPECT_NEAR(down.value, -0.8 * (0.5 + 1.5 * 0.8) / 0.06, 1e-6 * std::abs(down.value));
+  EXPECT_EQ(calcActivationRate(0.3, 0.3, dyn).value, 0.0);
+
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 50; ++k) {
+    const double a = u(rng), e = u(rng);
+    const ActivationRate r = calcActivationRate(a, e, dyn);
+    const ActivationRate ap = calcActivationRate(a + kH, e, dyn),
+                         am = calcActivationRate(a - kH, e, dyn);
+    const ActivationRate ep = calcActivationRate(a, e + kH, dyn),
+                         em = calcActivationRate(a, e - kH, dyn);
+    const double s1 = 1.0 + std::abs(r.da) + std::abs(r.de);
+    const double s2 = 1.0 + std::abs(r.daa) + std::abs(r.dae) + std::abs(r.dee);
+    EXPECT_NEAR(r.da, (ap.value - am.value) / (2 * kH), 1e-6 * s1);
+    EXPECT_NEAR(r.de, (ep.value - em.value) / (2 * kH), 1e-6 * s1);
+    EXPECT_NEAR(r.daa, (ap.da - am.da) / (2 * kH), 1e-6 * s2);
+    EXPECT_NEAR(r.dae, (ep.da - em.da) / (2 * kH), 1e-6 * s2);
+    EXPECT_NEAR(r.dae, (ap.de - am.de) / (2 * kH), 1e-6 * s2);
+    EXPECT_NEAR(r.dee, (ep.de - em.de) / (2 * kH), 1e-6 * s2);
+  }
+}
+
+TEST(DeGrooteFregly, ActivationDynamicsRejectBadConstants) {
+  SmoothActivationDynamics dyn;
+  dyn.deactivationTime = 0.0;
+  EXPECT_THROW(dyn.validate(), InputError);
+}
+
+DeGrooteFreglyMuscle soleusLike() {
+  DeGrooteFreglyMuscle m;
+  m.maxIsometricForce = 3500.0;
+  m.optimalFiberLength = 0.05;
+  m.tendonSlackLength = 0.25;
+  m.pennationAtOptimal = 0.44;
+  m.maxContractionVelocity = 10.0;
+  return m;
+}
+
+TEST(DeGrooteFregly, EquilibriumDerivativesMatchFiniteDifferences) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (bool passive : {true, false}) {
+    DeGrooteFreglyMuscle m = soleusLike();
+    m.passiveFiberForce = passive;
+    for (int k = 0; k < 40; ++k) {
+      const double L = 0.28 + 0.04 * u(rng), V = -0.3 + 0.6 * u(rng);
+      Eigen::Vector3d z(u(rng), 0.05 + 1.5 * u(rng), -10.0 + 20.0 * u(rng));
+      const TendonEquilibrium eq = calcTendonEquilibrium(m, L, V, z[0], z[1], z[2]);
+      for (int i = 0; i < 3; ++i) {
+        Eigen::Vector3d zp = z, zm = z;
+        const double h = kH * std::max(1.0, std::abs(z[i]));
+        zp[i] += h;
+        zm[i] -= h;
+        const TendonEquilibrium p = calcTendonEquilibrium(m, L, V, zp[0], zp[1], zp[2]);
+        const TendonEquilibrium q = calcTendonEquilibrium(m, L, V, zm[0], zm[1], zm[2]);
+        const double s1 = 1.0 + eq.gradient.cwiseAbs().maxCoeff();
+        const double s2 = 1.0 + eq.hessian.cwiseAbs().maxCoeff();
+        EXPECT_NEAR(eq.gradient[i], (p.residual - q.residual) / (2 * h), 1e-6 * s1) << i;
+        for (int j = 0; j < 3; ++j)
+          EXPECT_NEAR(eq.hessian(j, i), (p.gradient[j] - q.gradient[j]) / (2 * h), 1e-6 * s2)
+              << i << "," << j;
+      }
+      EXPECT_LT((eq.hessian - eq.hessian.transpose()).cwiseAbs().maxCoeff(), 1e-9);
+    }
+  }
+}
+
+TEST(DeGrooteFregly, CompliantEquilibriumAgreesWithTheRigidTendonForceAtTheSameTendonLength) {
+  const DeGrooteFreglyMuscle m = soleusLike();
+  const double L = 0.30, V = 0.1, a = 0.4, F = 0.6, D = 2.0;
+  const TendonEquilibrium eq = calcTendonEquilibrium(m, L, V, a, F, D);
+  // the same instant with the tendon rigid at l_T(F̃) and the path speed minus the tendon's
+  DeGrooteFreglyMuscle rigid = m;
+  const CurvePoint lT = degroote::tendonLengthFromForce(F, m.tendonStiffness);
+  rigid.tendonSlackLength = m.tendonSlackLength * lT.value;
+  const RigidTendonForce r = calcRigidTendonForce(rigid, L, V - m.tendonSlackLength * lT.d1 * D);
+  EXPECT_NEAR((a * r.active + r.passive) / m.maxIsometricForce, F - eq.residual, 1e-12);
+  EXPECT_NEAR(r.fiber.length, eq.fiber.length, 1e-14);
+  EXPECT_NEAR(r.fiber.velocity, eq.fiber.velocity, 1e-14);
+  // constant thickness: l_f sin α = l_opt sin α_opt
+  const double sinA = std::sqrt(1.0 - eq.fiber.cosPennation * eq.fiber.cosPennation);
+  EXPECT_NEAR(eq.fiber.length * sinA, m.optimalFiberLength * std::sin(m.pennationAtOptimal), 1e-14);
+}
+
+TEST(DeGrooteFregly, TendonForceRateSolvesTheEquilibrium) {
+  const DeGrooteFreglyMuscle m = soleusLike();
+  for (double a : {0.05, 0.5, 1.0}) {
+    for (double F : {0.1, 0.5, 0.9}) {
+      const double D = solveTendonForceRate(m, 0.30, 0.05, a, F);
+      EXPECT_LT(std::abs(calcTendonEquilibrium(m, 0.30, 0.05, a, F, D).residual), 1e-10)
+          << a << " " << F;
+    }
+  }
+}
+
+TEST(DeGrooteFregly, RigidTendonWithAPathShorterThanTheTendonCarriesNoForce) {
+  DeGrooteFreglyMuscle m = soleusLike();
+  m.pennationAtOptimal = 0.0;
+  const RigidTendonForce r = calcRigidTendonForce(m, 0.2, 0.1);
+  EXPECT_EQ(r.active, 0.0);
+  EXPECT_EQ(r.passive, 0.0);
+}
+
+}  // namespace
+}  // namespace sinew
