@@ -64,6 +64,7 @@ double peakResidentMegabytes() {
 void run(benchmark::State& state, const Setup& s, TranscriptionScheme scheme) {
   OptimalControlRunOptions o;
   o.scheme = scheme;
+  o.passiveFiberForces = false;  // as results/optimal_control (MocoInverse's walking example)
   double solveSeconds = 0.0, setupSeconds = 0.0, iterations = 0.0;
   bool solved = true;
   for (auto _ : state) {
