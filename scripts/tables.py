@@ -501,6 +501,9 @@ def optimal_control(out):
               f"iterations, {w['solve_seconds']:.1f} s of Ipopt, max torque residual "
               f"{w['max_torque_residual_Nm']:.1e} N·m, max equilibrium residual "
               f"{w['max_equilibrium_residual']:.1e}.\n")
+    print("`solve s` is Ipopt's wall-clock time on the machine that ran the script (for optimal "
+          "control the whole-trial NLP, for SO the sum over frames); per-core numbers belong in "
+          "results/bench (bench/optimal_control_bench.cpp).\n")
     print("Figures: `oc_*/activations.png` (optimal control against the static-optimisation guess "
           "per muscle), `compare_*/emg_<channel>.png`.")
 
