@@ -29,6 +29,7 @@ void registerCommands(CLI::App& app) {
   registerCalibrateCommands(app);
   registerImpedanceCommands(app);
   registerConvertCommands(app);
+  registerOptimalControlCommands(app);
 }
 
 namespace {

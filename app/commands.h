@@ -24,5 +24,6 @@ void registerEmgCommands(CLI::App& app);
 void registerCalibrateCommands(CLI::App& app);
 void registerImpedanceCommands(CLI::App& app);
 void registerConvertCommands(CLI::App& app);
+void registerOptimalControlCommands(CLI::App& app);
 
 }  // namespace sinew::app
