@@ -48,6 +48,8 @@ function(sinew_library name)
   endforeach()
   if(srcs)
     add_library(${name} STATIC ${srcs})
+    # position-independent so the Python extension (python/) can link the same libraries
+    set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
     target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
     target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_LIBS} PRIVATE ${ARG_PRIVATE_LIBS})
   else()  # a folder whose code is all in headers so far
@@ -83,16 +85,25 @@ sinew_library(sinew_solvers DIRS solvers
 sinew_library(sinew_problems DIRS problems
   PUBLIC_LIBS sinew_model sinew_capture sinew_solvers Threads::Threads)
 
+# the commands are a library too, so the Python extension runs the very same code as `sinew`
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
-add_executable(sinew ${app_srcs})
-target_link_libraries(sinew PRIVATE sinew_problems sinew_capture sinew_model sinew_solvers
+list(REMOVE_ITEM app_srcs ${CMAKE_SOURCE_DIR}/app/main.cpp)
+add_library(sinew_app STATIC ${app_srcs})
+set_target_properties(sinew_app PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(sinew_app PUBLIC sinew_problems sinew_capture sinew_model sinew_solvers
   nlohmann_json::nlohmann_json CLI11::CLI11 yaml-cpp)
+target_compile_definitions(sinew_app PRIVATE SINEW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_executable(sinew ${CMAKE_SOURCE_DIR}/app/main.cpp)
+target_link_libraries(sinew PRIVATE sinew_app)
 sinew_sundials_first(sinew)
-target_compile_definitions(sinew PRIVATE SINEW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_definitions(sinew_model PRIVATE SINEW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 enable_testing()
 add_subdirectory(tests)
+option(SINEW_PYTHON "Build the Python extension (python/)" ON)
+if(SINEW_PYTHON)
+  add_subdirectory(python)
+endif()
 option(SINEW_BENCH "Build the benchmarks" ON)
 if(SINEW_BENCH)
   add_subdirectory(bench)

@@ -39,4 +39,10 @@ int runSelected(const CLI::App& app) {
   return it->second();
 }
 
+void forgetRunners(const CLI::App& app) {
+  runners().erase(&app);
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    forgetRunners(*sub);
+}
+
 }  // namespace sinew::app

@@ -11,6 +11,9 @@ namespace sinew::app {
 void registerCommands(CLI::App& app);
 /** Runs the sub-command that was parsed; returns the exit code. */
 int runSelected(const CLI::App& app);
+/** Drops the runners of app's sub-commands (an embedding that builds an App per call, as the
+ * Python extension does, so the table does not grow with every call). */
+void forgetRunners(const CLI::App& app);
 
 /** Registration hooks, one per file in app/. Each returns the runner for its command(s). */
 using Runner = std::function<int()>;

@@ -1,10 +1,10 @@
 // output.cpp: see output.h.
 #include "app/output.h"
 
+#include "capture/io/text_fields.h"
 #include "model/errors.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
@@ -53,13 +53,10 @@ StoStream::StoStream(const std::string& path, const std::string& name,
 }
 
 void StoStream::append(double time, const Eigen::VectorXd& row) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.12g", time);
-  m_out << buf;
-  for (Eigen::Index k = 0; k < row.size(); ++k) {
-    std::snprintf(buf, sizeof buf, "%.12g", row[k]);
-    m_out << "\t" << buf;
-  }
+  // shortest round-trip digits, as writeSto: reading the file back gives the solver's doubles
+  // (the Python package returns what it reads, bit for bit what was solved)
+  m_out << io_detail::formatDouble(time);
+  for (Eigen::Index k = 0; k < row.size(); ++k) m_out << "\t" << io_detail::formatDouble(row[k]);
   m_out << "\n" << std::flush;
   ++m_rows;
 }
