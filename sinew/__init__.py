@@ -182,7 +182,7 @@ class Result:
             if file.endswith(".sto"):
                 self.tables[file[:-4]] = read_sto(os.path.join(out, file))
         summary = os.path.join(out, "summary.json")
-        self.summary = json.load(open(summary)) if os.path.exists(summary) else {}
+        self.summary = _read_json(summary) if os.path.exists(summary) else {}
         if temporary:
             self._cleanup = weakref.finalize(self, temporary.cleanup)
 
@@ -199,6 +199,11 @@ class Result:
     def __repr__(self):
         return (f"sinew.Result({self.command}, exit_code={self.exit_code}, tables="
                 f"{', '.join(f'{k} {v.values.shape}' for k, v in self.tables.items())}, out={self.out!r})")
+
+
+def _read_json(path):
+    with open(path) as f:
+        return json.load(f)
 
 
 def _write_sto(path, name, time, labels, values):

@@ -31,6 +31,7 @@ import glob
 import json
 import os
 import shutil
+import socket
 import sys
 import time
 import uuid
@@ -41,7 +42,7 @@ import yaml
 PARTIAL = ".partial"
 ROW_FIELDS = ["task", "trial", "sample", "status", "message", "frames", "failed_frames",
               "max_torque_residual_Nm", "root_max_force_N", "root_max_moment_Nm",
-              "iterations_median", "solve_seconds", "frames_per_second", "task_seconds"]
+              "iterations_median", "solve_seconds", "frames_per_second", "task_seconds", "worker"]
 
 
 class SpecError(ValueError):
@@ -51,7 +52,8 @@ class SpecError(ValueError):
 def load_spec(path, samples=None, seed=None, out=None):
     """The tasks of a spec: (model, out folder, task list). SpecError names what is wrong."""
     try:
-        spec = yaml.safe_load(open(path))
+        with open(path) as f:
+            spec = yaml.safe_load(f)
     except (OSError, yaml.YAMLError) as e:
         raise SpecError(f"{path}: {e}") from None
     if not isinstance(spec, dict):
@@ -142,12 +144,17 @@ def _trial_names(trials):
     return [f"{n}-{k}" if counts[n] > 1 else n for k, n in enumerate(names)]
 
 
+def _read_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
 def run_task(task, retry_failed=False):
     """Runs one task unless its folder is done; returns its row (dict) and whether it ran."""
     final = os.path.join(task["out"], task["task"])
     row_file = os.path.join(final, "task.json")
     if os.path.exists(row_file):
-        row = json.load(open(row_file))
+        row = _read_json(row_file)
         if not (retry_failed and row["status"] == "error"):
             return row, False
         shutil.rmtree(final)
@@ -184,13 +191,14 @@ def run_task(task, retry_failed=False):
     for m, v in (task["force_scales"] or {}).items():
         row[f"scale_{m}"] = v
     row["task_seconds"] = time.perf_counter() - start
+    row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     with open(os.path.join(aside, "task.json"), "w") as f:
         json.dump(row, f, indent=2)
     try:
         os.rename(aside, final)  # atomic; fails when another run of this task finished first
     except OSError:
         shutil.rmtree(aside, ignore_errors=True)
-        return json.load(open(row_file)), False
+        return _read_json(row_file), False
     return row, True
 
 

@@ -120,6 +120,9 @@ def test_killed_worker(model, tmp_path):
         killer.join()
         cluster.close()
     assert len(killed) == 1
+    # the killed task was run again by another process
+    task, pid = killed[0].split(".")[:2]
+    assert next(r for r in rows if r["task"] == task)["worker"].split(":")[1] != pid
     tasks = [f"t{k}" for k in range(6)]
     assert [r["task"] for r in rows] == tasks and all(r["status"] == "ok" for r in rows)
     assert ran == 6

@@ -13,8 +13,9 @@ import pytest
 import sinew
 from conftest import arm_motion, run_sinew
 
+# wall and CPU clock readings, and the solution folder (each side reads its own)
 TIMINGS = {"solve_seconds", "frames_per_second", "time_per_frame_ms_median", "seconds",
-           "cpu_seconds", "cpu_seconds_per_trial_second", "wall_seconds"}
+           "cpu_seconds", "cpu_per_trial_second", "wall_seconds", "solution"}
 
 
 def strip_timings(value):
@@ -148,7 +149,10 @@ def test_reconstruct_and_emg_equal_command(solved, model, trial, tmp_path):
     assert code == 0, log
     emg = sinew.compare_emg(model, trial, so)
     assert_same_as_command(emg, str(tmp_path / "emg"), list(emg.tables))
-    assert set(emg.summary["channels"]) == {"flexors", "extensors"} or "channels" not in emg.summary
+    assert set(emg.summary["channels"]) == {"flexors", "extensors"}
+    assert emg.summary["channels"]["flexors"]["muscles"] == ["elbow_flexor", "biarticular_flexor"]
+    assert emg.overlay.labels == ["flexors_emg", "flexors_prediction", "extensors_emg",
+                                  "extensors_prediction"]
 
 
 def test_gil_released_while_solving(model, trial):
