@@ -33,7 +33,9 @@ print("max torque residual", so.summary["max_torque_residual_Nm"], "N·m")
 
 # replay the forces through the forward dynamics and see how long the motion stays on track
 rec = sinew.reconstruct(model, trial, so)
-print("replay:", {k: rec.summary[k] for k in ("time_to_exceed_deg", "rms_error_deg") if k in rec.summary})
+exceed = rec.summary["time_to_exceed_deg"]  # None: never left the 5° band
+print(f"replay: RMS error {rec.summary['overall_rms_error_deg']:.3f}°,",
+      "on track throughout" if exceed is None else f"off track after {exceed:.2f} s")
 
 # bad input is an exception carrying the command's message
 try:

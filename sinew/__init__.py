@@ -420,9 +420,13 @@ def _keyword_help(command):
     for line in text.splitlines():
         m = re.match(r"^(\s+)--([a-z0-9-]+)(.*)$", line)
         if m and m.group(2) not in ("out", "help", "no-progress"):
-            lines.append(f"{m.group(1)}{m.group(2).replace('-', '_')}={m.group(3)}")
+            rest = m.group(3)
+            value = ""
+            if rest.startswith("     "):  # a flag has no TYPE
+                value, rest = "True", rest[4:]
+            lines.append(f"    {m.group(1)}{m.group(2).replace('-', '_')}={value}{rest}")
         elif m is None and lines and line.startswith(" " * 10):
-            lines.append(line)  # an option's wrapped description
+            lines.append("    " + line)  # an option's wrapped description
     return "\n".join(lines)
 
 
