@@ -262,7 +262,7 @@ class Trial:
         else:
             temporary = None
             os.makedirs(folder, exist_ok=True)
-        manifest = [f"format: sinew-trial-1", f"name: {json.dumps(name)}",
+        manifest = ["format: sinew-trial-1", f"name: {json.dumps(name)}",
                     f"model: {json.dumps(model.name)}", "coordinates: coordinates.sto"]
         _write_sto(os.path.join(folder, "coordinates.sto"), "coordinates", time, model.coordinates, q)
         if loads:
