@@ -1,6 +1,7 @@
 // output.cpp: see output.h.
 #include "app/output.h"
 
+#include "capture/io/text_fields.h"
 #include "model/errors.h"
 
 #include <spawn.h>
@@ -9,7 +10,7 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -59,14 +60,11 @@ StoStream::StoStream(const std::string& path, const std::string& name,
 }
 
 void StoStream::append(double time, const Eigen::VectorXd& row) {
+  // shortest round-trip digits, as writeSto: reading the file back gives the solver's doubles
+  // (the Python package returns what it reads, bit for bit what was solved)
   std::ostream& out = m_out.stream();
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.12g", time);
-  out << buf;
-  for (Eigen::Index k = 0; k < row.size(); ++k) {
-    std::snprintf(buf, sizeof buf, "%.12g", row[k]);
-    out << "\t" << buf;
-  }
+  out << io_detail::formatDouble(time);
+  for (Eigen::Index k = 0; k < row.size(); ++k) out << "\t" << io_detail::formatDouble(row[k]);
   out << "\n";
   m_out.flush();  // a failed write stops the run at this row, naming the file
   ++m_rows;
