@@ -83,9 +83,20 @@ sinew_library(sinew_solvers DIRS solvers
 sinew_library(sinew_problems DIRS problems
   PUBLIC_LIBS sinew_model sinew_capture sinew_solvers Threads::Threads)
 
+# server/: the browser viewer's web server (civetweb) and what it streams. Debian's civetweb CMake
+# package names a /usr/bin/civetweb it does not install, so the library is found directly.
+find_path(CIVETWEB_INCLUDE_DIR civetweb.h)
+find_library(CIVETWEB_LIBRARY civetweb)
+if(NOT CIVETWEB_INCLUDE_DIR OR NOT CIVETWEB_LIBRARY)
+  message(FATAL_ERROR "civetweb not found: install libcivetweb-dev (scripts/setup)")
+endif()
+sinew_library(sinew_server DIRS server
+  PUBLIC_LIBS sinew_problems nlohmann_json::nlohmann_json PRIVATE_LIBS ${CIVETWEB_LIBRARY})
+target_include_directories(sinew_server SYSTEM PRIVATE ${CIVETWEB_INCLUDE_DIR})
+
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
 add_executable(sinew ${app_srcs})
-target_link_libraries(sinew PRIVATE sinew_problems sinew_capture sinew_model sinew_solvers
+target_link_libraries(sinew PRIVATE sinew_server sinew_problems sinew_capture sinew_model sinew_solvers
   nlohmann_json::nlohmann_json CLI11::CLI11 yaml-cpp)
 sinew_sundials_first(sinew)
 target_compile_definitions(sinew PRIVATE SINEW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -24,6 +24,7 @@ void registerCommands(CLI::App& app) {
   registerEmgCommands(app);
   registerCalibrateCommands(app);
   registerImpedanceCommands(app);
+  registerServeCommands(app);
 }
 
 int runSelected(const CLI::App& app) {

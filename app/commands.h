@@ -23,5 +23,6 @@ void registerIdCommands(CLI::App& app);
 void registerEmgCommands(CLI::App& app);
 void registerCalibrateCommands(CLI::App& app);
 void registerImpedanceCommands(CLI::App& app);
+void registerServeCommands(CLI::App& app);
 
 }  // namespace sinew::app

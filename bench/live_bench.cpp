@@ -1,0 +1,61 @@
+// live_bench.cpp: the viewer's live mode (server/live.h) on the wholebody model (114 DOF, 300
+// muscles), one thread: posture control and static optimisation at 100 Hz, CVODES between.
+//   BM_Live/standing/push   1 s of simulated time per iteration from the default standing pose,
+//                           pelvis fixed (0) or standing on the floor (1), at rest (0) or with
+//                           the right wrist pulled 8 cm forward by the cursor spring (1).
+//                           Counter real_time_factor: simulated seconds per wall second (>= 1 is
+//                           real time, the target); help_share: the non-muscle share of
+//                           the generalised forces at the end.
+// Run with --benchmark_format=json; scripts/bench stores the JSON in results/bench/.
+#include "model/kinematics.h"
+#include "model/model_yaml.h"
+#include "server/live.h"
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <memory>
+
+namespace sinew {
+namespace {
+
+const Model& wholebody() {
+  static const std::unique_ptr<Model> model = loadModel("wholebody");
+  return *model;
+}
+
+void BM_Live(benchmark::State& state) {
+  const Model& model = wholebody();
+  LiveOptions options;
+  options.standing = state.range(0) != 0;
+  LiveSimulation live(model, model.defaultQ(), options);
+  if (state.range(1) != 0) {
+    Workspace ws(model);
+    calcPositionKinematics(model, ws, live.q(), live.u());
+    Push push;
+    push.segment = model.findSegment("carpus_r");
+    push.target = calcPointPosition(ws, push.segment, push.p_B) + Eigen::Vector3d(0.08, 0, 0);
+    live.setPush(push);
+  }
+  double simulated = 0.0, wall = 0.0;
+  long failures = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!live.advance(1.0)) ++failures;
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    simulated += 1.0;
+  }
+  state.counters["real_time_factor"] = simulated / wall;
+  state.counters["failures"] = static_cast<double>(failures);
+  state.counters["help_share"] = live.helpShare();
+}
+BENCHMARK(BM_Live)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"standing", "push"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+
+}  // namespace
+}  // namespace sinew
+
+BENCHMARK_MAIN();

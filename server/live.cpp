@@ -1,0 +1,268 @@
+// live.cpp: the live simulation's controller and force law (live.h).
+#include "server/live.h"
+
+#include "capture/demo_trial.h"
+#include "model/errors.h"
+#include "model/kinematics.h"
+#include "model/moment_arms.h"
+#include "problems/muscle_force.h"
+
+#include <cmath>
+
+namespace sinew {
+namespace {
+
+// The pelvis-fixed support: stiff enough that the root moves well under a millimetre (a degree)
+// between control steps, critically damped for the whole body's mass (70 kg) and inertia about
+// the pelvis (about 10 kg·m²).
+constexpr double kSupportForceStiffness = 2e5, kSupportForceDamping = 7e3;    // N/m, N·s/m
+constexpr double kSupportMomentStiffness = 2e4, kSupportMomentDamping = 9e2;  // N·m/rad, N·m·s/rad
+// The EMG-tracking weight of the co-contraction term, as the effort's (w = 1)
+constexpr double kCoContractionWeight = 1.0;
+
+}  // namespace
+
+LiveOptions::LiveOptions() {
+  // a live view needs the motion, not six digits: the reconstruction's cost halves at these
+  // tolerances with no visible change (README, `sinew reconstruct`)
+  integrator.relativeTolerance = 1e-4;
+  integrator.absoluteTolerance = 1e-6;
+}
+
+void LiveOptions::validate() const {
+  if (!(controlRate >= 100.0) || !std::isfinite(controlRate))
+    throw InputError("live: the control rate must be at least 100 Hz, got " +
+                     std::to_string(controlRate));
+  if (!(kp >= 0.0) || !(kd >= 0.0) || !(pushStiffness >= 0.0) || !(pushDamping >= 0.0) ||
+      !(maxPushForce > 0.0))
+    throw InputError("live: gains and the push spring must be non-negative");
+  integrator.validate();
+}
+
+LiveSimulation::LiveSimulation(const Model& model, const Eigen::VectorXd& qRef,
+                               const LiveOptions& options)
+    : m_model(model), m_options(options), m_root(model.rootCoordinates()), m_ws(model) {
+  options.validate();
+  reset(qRef, options.standing);
+}
+
+LiveSimulation::~LiveSimulation() = default;
+
+void LiveSimulation::reset(const Eigen::VectorXd& qRef, bool standing) {
+  if (qRef.size() != m_model.nq())
+    throw InputError("live: the reference posture has " + std::to_string(qRef.size()) +
+                     " values, the model " + std::to_string(m_model.nq()) + " coordinates");
+  if (standing && m_model.contactPoints().empty())
+    throw InputError("live: standing needs the model's contact_points (the soles); " +
+                     m_model.name() + " has none");
+  m_qRef = qRef;
+  m_q = qRef;
+  m_u = Eigen::VectorXd::Zero(m_model.nu());
+  m_t = 0.0;
+  m_standing = standing;
+  m_error.clear();
+  if (standing) {
+    // the floor under each sole point such that the feet carry the body at rest in this posture
+    calcKinematics(m_model, m_ws, m_q, m_u);
+    const BalancingLoads feet = calcBalancingFootLoads(
+        m_model, m_ws, Eigen::VectorXd::Zero(m_model.nu()), findFeet(m_model));
+    m_contact = fitGroundContact(m_model, m_ws, {feet.loads[0], feet.loads[1]}, ContactParameters())
+                    .contact;
+  }
+  m_so.reset();
+  m_qpSolver.reset();
+  m_reserveTau = Eigen::VectorXd::Zero(m_model.nu());
+  control();
+
+  ForceLaw law = [this](double, Workspace& ws) -> Eigen::VectorXd {
+    calcMuscleKinematics(m_model, ws);
+    calcMuscleForceCoefficients(m_model, ws, MuscleModel::Linear, m_active, m_passive);
+    return muscleTorques(ws, m_a.cwiseProduct(m_active) + m_passive) + m_reserveTau +
+           supportTorques(ws);
+  };
+  LoadLaw loads = [this](double, Workspace& ws) { return currentLoads(ws, true); };
+  LoadTerms terms = [this](double, Workspace& ws, Eigen::MatrixXd& K, Eigen::MatrixXd& D) {
+    if (m_standing) addGroundContactTerms(m_model, ws, m_contact, K, D);
+    if (m_standing) return;
+    for (int j : m_root) {
+      const bool rot = m_model.coordinates()[j].rotational;
+      K(j, j) += rot ? kSupportMomentStiffness : kSupportForceStiffness;
+      D(j, j) += rot ? kSupportMomentDamping : kSupportForceDamping;
+    }
+  };
+  m_integrator.reset();
+  m_dynamics = std::make_unique<ModelDynamics>(m_model, law, loads, TrackingGains{}, terms);
+  m_y.resize(2 * m_model.nq());
+  m_y << m_q, m_u;
+  m_integrator = std::make_unique<CvodesIntegrator>(*m_dynamics, m_t, m_y, m_options.integrator);
+}
+
+void LiveSimulation::setPush(const Push& push) {
+  if (push.segment < 0 || push.segment >= static_cast<int>(m_model.segments().size()) ||
+      !push.p_B.allFinite() || !push.target.allFinite())
+    throw InputError("live: a push needs a segment of the model and finite points");
+  m_push = push;
+}
+
+void LiveSimulation::clearPush() {
+  m_push = Push();
+  m_resisting.clear();
+}
+
+void LiveSimulation::setStiffness(double scale) {
+  if (!(scale > 0.0) || !std::isfinite(scale))
+    throw InputError("live: the stiffness scale must be positive");
+  m_stiffness = scale;
+}
+
+void LiveSimulation::setCoContraction(double level) {
+  if (!(level >= 0.0 && level <= 1.0))
+    throw InputError("live: the co-contraction level must be in [0, 1]");
+  // the EMG term is part of the problem's structure: switching it on or off rebuilds it
+  if ((level > 0.0) != (m_coContraction > 0.0)) m_so.reset();
+  m_coContraction = level;
+}
+
+Eigen::VectorXd LiveSimulation::muscleTorques(const Workspace& ws, const Eigen::VectorXd& F) const {
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(m_model.nu());
+  const auto& start = m_model.crossedStart();
+  const auto& crossed = m_model.crossed();
+  for (int i = 0; i < m_model.nm(); ++i)
+    for (int e = start[i]; e < start[i + 1]; ++e) tau[crossed[e]] += ws.momentArmValues[e] * F[i];
+  return tau;
+}
+
+Eigen::VectorXd LiveSimulation::supportTorques(const Workspace& ws) const {
+  Eigen::VectorXd tau = Eigen::VectorXd::Zero(m_model.nu());
+  if (m_standing) return tau;
+  for (int j : m_root) {
+    const bool rot = m_model.coordinates()[j].rotational;
+    tau[j] = -(rot ? kSupportMomentStiffness : kSupportForceStiffness) * (ws.q[j] - m_qRef[j]) -
+             (rot ? kSupportMomentDamping : kSupportForceDamping) * ws.u[j];
+  }
+  return tau;
+}
+
+std::vector<ExternalLoad> LiveSimulation::currentLoads(Workspace& ws, bool withPush) const {
+  std::vector<ExternalLoad> loads;
+  if (m_standing) loads = calcGroundContactLoads(m_model, ws, m_contact);
+  if (withPush && m_push.segment >= 0) {
+    const Eigen::Vector3d p = calcPointPosition(ws, m_push.segment, m_push.p_B);
+    const Eigen::Vector3d v = calcPointVelocity(m_model, ws, m_push.segment, m_push.p_B);
+    Eigen::Vector3d f = m_options.pushStiffness * (m_push.target - p) - m_options.pushDamping * v;
+    if (f.norm() > m_options.maxPushForce) f *= m_options.maxPushForce / f.norm();
+    ExternalLoad l;
+    l.segment = m_push.segment;
+    l.force = f;
+    l.point = p;
+    loads.push_back(l);
+  }
+  return loads;
+}
+
+void LiveSimulation::control() {
+  const int nm = m_model.nm(), nu = m_model.nu();
+  calcKinematics(m_model, m_ws, m_q, m_u);
+  calcMuscleKinematics(m_model, m_ws);
+  const double kp = m_stiffness * m_options.kp, kd = std::sqrt(m_stiffness) * m_options.kd;
+  const Eigen::VectorXd udot = kp * (m_qRef - m_q) - kd * m_u;
+  // what the feet feel is known to the controller; the push is not
+  const std::vector<ExternalLoad> felt = currentLoads(m_ws, false);
+  const Eigen::VectorXd support = supportTorques(m_ws);
+  const Eigen::VectorXd tau = calcInverseDynamics(m_model, m_ws, udot, felt) - support;
+  if (!m_so) {
+    StaticOptimizationOptions so;
+    if (m_coContraction > 0.0) so.emgWeight = kCoContractionWeight;
+    m_so = std::make_unique<StaticOptimizationProblem>(m_model, m_ws, tau, so, m_t);
+    m_qpSolver.reset();
+  } else {
+    m_so->update(m_ws, tau, m_t);
+  }
+  if (m_coContraction > 0.0) m_so->setEmgTarget(Eigen::VectorXd::Constant(nm, m_coContraction));
+  m_so->calcBoxQp(m_qp);
+  const SolveResult r = m_qpSolver.solve(m_qp, true);
+  ++m_controlSteps;
+  if (r.x.size() == m_so->numVariables() && r.x.allFinite()) {
+    m_a = r.x.head(nm);
+    m_forces = m_so->calcMuscleForces(r.x);
+    const Eigen::VectorXd reserves = m_so->calcReserveForces(r.x);
+    m_reserveTau.setZero(nu);
+    for (int k = 0; k < m_so->numReserves(); ++k)
+      m_reserveTau[m_so->reserveCoordinates()[k]] += reserves[k];
+  } else if (m_a.size() != nm) {
+    m_a = Eigen::VectorXd::Zero(nm);
+    m_forces = m_so->passiveForce();
+  }
+  // non-muscle help: reserves, root residuals and the pelvis support
+  const Eigen::VectorXd help = m_reserveTau + support;
+  const double muscleSum = muscleTorques(m_ws, m_forces).cwiseAbs().sum();
+  const double helpSum = help.cwiseAbs().sum();
+  m_helpShare = helpSum + muscleSum > 0 ? helpSum / (helpSum + muscleSum) : 0.0;
+  Eigen::Vector3d f = Eigen::Vector3d::Zero(), m = Eigen::Vector3d::Zero();
+  int nf = 0, nmo = 0;
+  for (int j : m_root) {
+    if (m_model.coordinates()[j].rotational && nmo < 3) m[nmo++] = help[j];
+    if (!m_model.coordinates()[j].rotational && nf < 3) f[nf++] = help[j];
+  }
+  m_helpForce = f.norm();
+  m_helpMoment = m.norm();
+
+  m_loads = currentLoads(m_ws, true);
+  m_resisting.clear();
+  if (m_push.segment >= 0 && !m_loads.empty()) {
+    // the push's generalised force off the root; a muscle resists when its torque opposes it
+    const ExternalLoad& push = m_loads.back();
+    Eigen::VectorXd tp =
+        calcStationJacobian(m_model, m_ws, m_push.segment, m_push.p_B).transpose() * push.force;
+    for (int j : m_root) tp[j] = 0.0;
+    const double tn = tp.norm();
+    const auto& start = m_model.crossedStart();
+    const auto& crossed = m_model.crossed();
+    for (int i = 0; tn > 1e-9 && i < nm; ++i) {
+      double dot = 0.0, rn = 0.0;
+      for (int e = start[i]; e < start[i + 1]; ++e) {
+        dot += m_ws.momentArmValues[e] * tp[crossed[e]];
+        rn += m_ws.momentArmValues[e] * m_ws.momentArmValues[e];
+      }
+      if (dot < -0.3 * std::sqrt(rn) * tn) m_resisting.push_back(i);
+    }
+  }
+}
+
+bool LiveSimulation::advance(double seconds) {
+  const auto start = std::chrono::steady_clock::now();
+  const double period = 1.0 / m_options.controlRate;
+  const double end = m_t + seconds;
+  try {
+    while (m_t + 0.5 * period <= end) {
+      const double next = m_t + period;
+      const AdvanceResult r = m_integrator->advance(next, m_y);
+      if (!r.ok || !m_y.allFinite()) {
+        const std::string why = r.ok ? "the state is not finite" : r.message;
+        const Eigen::VectorXd qRef = m_qRef;
+        reset(qRef, m_standing);
+        m_error = "the simulation failed at t = " + std::to_string(r.t) + " s (" + why +
+                  "); started again";
+        return false;
+      }
+      m_q = m_y.head(m_model.nq());
+      m_u = m_y.tail(m_model.nu());
+      m_t = next;
+      control();
+    }
+  } catch (const std::exception& e) {
+    const Eigen::VectorXd qRef = m_qRef;
+    reset(qRef, m_standing);
+    m_error = std::string("the simulation failed (") + e.what() + "); started again";
+    return false;
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (wall > 0 && seconds > 0) {
+    const double rtf = seconds / wall;
+    m_rtf = m_rtf > 0 ? 0.8 * m_rtf + 0.2 * rtf : rtf;
+  }
+  return true;
+}
+
+}  // namespace sinew

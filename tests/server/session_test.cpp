@@ -1,0 +1,168 @@
+// session_test.cpp: the viewer's server side without a network: solution folders that do not fit
+// the model, commands and their errors, frames, and the live simulation's push and recovery.
+#include "server/session.h"
+#include "server/live.h"
+#include "server/replay.h"
+#include "tests/support/scratch.h"
+
+#include "capture/io/sto.h"
+#include "model/errors.h"
+#include "model/kinematics.h"
+#include "model/model_yaml.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+
+namespace sinew {
+namespace {
+
+std::unique_ptr<Model> arm() { return loadModel("arm2_6m"); }
+
+TimeSeries table(const std::vector<std::string>& labels, double value) {
+  TimeSeries t;
+  t.name = "test";
+  t.labels = labels;
+  t.time = Eigen::Vector3d(0.0, 0.5, 1.0);
+  t.data = Eigen::MatrixXd::Constant(3, static_cast<Eigen::Index>(labels.size()), value);
+  t.data.row(2) *= 2.0;
+  return t;
+}
+
+std::vector<std::string> coordinateNames(const Model& m) {
+  std::vector<std::string> names;
+  for (const Coordinate& c : m.coordinates()) names.push_back(c.name);
+  return names;
+}
+
+TEST(Replay, SolutionColumnsMustBeTheModelsMuscles) {
+  const auto model = arm();
+  const std::string dir = test::scratchPath("serve_solution");
+  std::filesystem::create_directories(dir);
+  std::vector<std::string> names = model->muscles().names;
+  writeSto(dir + "/forces.sto", table(names, 10.0));
+  names[2] = "soleus_r";
+  writeSto(dir + "/activations.sto", table(names, 0.1));
+  const ReplayData poses = readPoses(*model, [&] {
+    writeSto(dir + "/poses.sto", table(coordinateNames(*model), 0.2));
+    return dir + "/poses.sto";
+  }());
+  try {
+    addSolution(*model, poses, dir);
+    FAIL() << "a mismatched column was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("activations.sto: column 4 is 'soleus_r' where the "
+                                         "model's muscle '" +
+                                         model->muscles().names[2] + "'"),
+              std::string::npos)
+        << e.what();
+  }
+  // fewer columns than muscles names the first missing one
+  names = model->muscles().names;
+  names.pop_back();
+  writeSto(dir + "/activations.sto", table(names, 0.1));
+  EXPECT_THROW(
+      {
+        try {
+          addSolution(*model, poses, dir);
+        } catch (const InputError& e) {
+          EXPECT_NE(
+              std::string(e.what()).find("first missing: '" + model->muscles().names.back() + "'"),
+              std::string::npos)
+              << e.what();
+          throw;
+        }
+      },
+      InputError);
+  // a matching folder: the values at the poses' times, interpolated between them
+  writeSto(dir + "/activations.sto", table(model->muscles().names, 0.1));
+  const ReplayData r = addSolution(*model, poses, dir);
+  const ReplayFrame f = calcReplayFrame(*model, r, 0.75);
+  EXPECT_NEAR(f.activations[0], 0.15, 1e-12);
+  EXPECT_NEAR(f.forces[5], 15.0, 1e-12);
+  EXPECT_NEAR(f.q[1], 0.3, 1e-12);
+  EXPECT_DOUBLE_EQ(calcReplayFrame(*model, r, 7.0).time, 1.0);  // clamped to the range
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Replay, PosesNameTheFirstMissingCoordinate) {
+  const auto model = arm();
+  const std::string file = test::scratchPath("serve_poses.sto");
+  writeSto(file, table({"shoulder", "wrist"}, 0.0));
+  try {
+    readPoses(*model, file);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("coordinate 'elbow'"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(file);
+}
+
+TEST(Session, BadCommandsGetErrorsAndChangeNothing) {
+  const auto model = arm();
+  Session session(*model, ReplayData(), LiveOptions());
+  EXPECT_EQ(session.mode(), "pose");
+  for (const char* bad :
+       {"{", "42", "{\"type\": 3}", "{\"type\": \"jump\"}", "{\"type\": \"seek\", \"time\": 0}",
+        "{\"type\": \"release\"}", "{\"type\": \"set\", \"coordinate\": \"elbow\", \"value\": 9}",
+        "{\"type\": \"set\", \"coordinate\": \"elbow\", \"value\": \"x\"}"}) {
+    const nlohmann::json reply = nlohmann::json::parse(session.handleCommand(bad));
+    EXPECT_EQ(reply["type"], "error") << bad;
+    EXPECT_FALSE(reply["message"].get<std::string>().empty());
+  }
+  const nlohmann::json frame = nlohmann::json::parse(session.makeFrame(0.01));
+  EXPECT_EQ(frame["q"][1].get<double>(), 0.0);  // the out-of-range elbow was not applied
+  EXPECT_EQ(session.handleCommand(R"({"type": "set", "coordinate": "elbow", "value": 1.2})"), "");
+  const nlohmann::json posed = nlohmann::json::parse(session.makeFrame(0.01));
+  EXPECT_NEAR(posed["q"][1].get<double>(), 1.2, 1e-4);
+  EXPECT_EQ(posed["seg"].size(), 7 * model->segments().size());
+  EXPECT_EQ(posed["act"].size(), static_cast<size_t>(model->nm()));
+  const nlohmann::json inspect = nlohmann::json::parse(
+      session.handleCommand(R"({"type": "inspect", "muscle": "elbow_flexor"})"));
+  EXPECT_GT(inspect["moment_arms"]["elbow"].get<double>(), 0.0);
+}
+
+TEST(LiveSimulation, HoldsThePostureGivesWayToAPushAndRecovers) {
+  const auto model = arm();
+  Eigen::VectorXd qRef = model->defaultQ();
+  qRef[0] = 0.3;  // shoulder flexed, elbow bent: a posture gravity pulls on
+  qRef[1] = 1.2;
+  LiveSimulation live(*model, qRef, LiveOptions());
+  ASSERT_TRUE(live.advance(0.5)) << live.lastError();
+  EXPECT_LT((live.q() - qRef).cwiseAbs().maxCoeff(), 2e-2);
+  const Eigen::VectorXd restActivation = live.activations();
+  // pull the forearm's far end 10 cm down
+  const int forearm = model->findSegment("forearm");
+  Workspace ws(*model);
+  calcPositionKinematics(*model, ws, live.q(), live.u());
+  Push push;
+  push.segment = forearm;
+  push.p_B = Eigen::Vector3d(0, -0.25, 0);
+  push.target = calcPointPosition(ws, forearm, push.p_B) + Eigen::Vector3d(0, -0.1, 0);
+  live.setPush(push);
+  ASSERT_TRUE(live.advance(1.0)) << live.lastError();
+  const double deflection = (live.q() - qRef).cwiseAbs().maxCoeff();
+  EXPECT_GT(deflection, 0.02);
+  ASSERT_FALSE(live.resisting().empty());
+  double before = 0.0, during = 0.0;
+  for (int i : live.resisting()) {
+    before += restActivation[i];
+    during += live.activations()[i];
+  }
+  EXPECT_GT(during, before + 0.01);
+  // a stiffer posture controller gives way less to the same push
+  LiveSimulation stiff(*model, qRef, LiveOptions());
+  stiff.setStiffness(4.0);
+  stiff.setPush(push);
+  ASSERT_TRUE(stiff.advance(1.0)) << stiff.lastError();
+  EXPECT_LT((stiff.q() - qRef).cwiseAbs().maxCoeff(), 0.6 * deflection);
+  // released, the posture returns within a second
+  live.clearPush();
+  ASSERT_TRUE(live.advance(1.0));
+  EXPECT_LT((live.q() - qRef).cwiseAbs().maxCoeff(), 2e-2);
+  EXPECT_GT(live.realTimeFactor(), 0.0);
+}
+
+}  // namespace
+}  // namespace sinew
