@@ -48,6 +48,12 @@ void BM_Live(benchmark::State& state) {
   state.counters["real_time_factor"] = simulated / wall;
   state.counters["failures"] = static_cast<double>(failures);
   state.counters["help_share"] = live.helpShare();
+  const IntegratorStats st = live.integratorStats();
+  state.counters["rhs_per_s"] = static_cast<double>(st.rhsEvaluations) / simulated;
+  state.counters["steps_per_s"] = static_cast<double>(st.steps) / simulated;
+  state.counters["jacobians_per_s"] = static_cast<double>(st.jacobianEvaluations) / simulated;
+  state.counters["newton_failures_per_s"] = static_cast<double>(st.newtonFailures) / simulated;
+  state.counters["cvodes_cpu_fraction"] = st.cpuSeconds / simulated;
 }
 BENCHMARK(BM_Live)
     ->ArgsProduct({{0, 1}, {0, 1}})

@@ -7,6 +7,7 @@
 #include "model/moment_arms.h"
 #include "problems/muscle_force.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sinew {
@@ -73,17 +74,29 @@ void LiveSimulation::reset(const Eigen::VectorXd& qRef, bool standing) {
   m_qpSolver.reset();
   m_reserveTau = Eigen::VectorXd::Zero(m_model.nu());
   control();
+  m_aFrom = m_a;  // no ramp into the first period
+  m_reserveFrom = m_reserveTau;
 
-  ForceLaw law = [this](double, Workspace& ws) -> Eigen::VectorXd {
+  ForceLaw law = [this](double t, Workspace& ws) -> Eigen::VectorXd {
     calcMuscleKinematics(m_model, ws);
     calcMuscleForceCoefficients(m_model, ws, MuscleModel::Linear, m_active, m_passive);
-    return muscleTorques(ws, m_a.cwiseProduct(m_active) + m_passive) + m_reserveTau +
-           supportTorques(ws);
+    // each control step's activations and reserves are reached by a ramp over the next period
+    // (a first-order hold, one period of delay): steps in the forcing would restart BDF at
+    // order one with tiny steps a hundred times a second
+    const double w = std::clamp((t - m_tControl) * m_options.controlRate, 0.0, 1.0);
+    const Eigen::VectorXd a = m_aFrom + w * (m_a - m_aFrom);
+    return muscleTorques(ws, a.cwiseProduct(m_active) + m_passive) + m_reserveFrom +
+           w * (m_reserveTau - m_reserveFrom) + supportTorques(ws);
   };
   LoadLaw loads = [this](double, Workspace& ws) { return currentLoads(ws, true); };
+  // the stiff parts for BDF's Newton matrix: without the muscles' dampers (b, through Rᵀ b R, on
+  // fingers and toes far stiffer than their inertia) Newton fails at nearly every step
   LoadTerms terms = [this](double, Workspace& ws, Eigen::MatrixXd& K, Eigen::MatrixXd& D) {
-    if (m_standing) addGroundContactTerms(m_model, ws, m_contact, K, D);
-    if (m_standing) return;
+    addMuscleTerms(ws, K, D);
+    if (m_standing) {
+      addGroundContactTerms(m_model, ws, m_contact, K, D);
+      return;
+    }
     for (int j : m_root) {
       const bool rot = m_model.coordinates()[j].rotational;
       K(j, j) += rot ? kSupportMomentStiffness : kSupportForceStiffness;
@@ -132,6 +145,25 @@ Eigen::VectorXd LiveSimulation::muscleTorques(const Workspace& ws, const Eigen::
   return tau;
 }
 
+void LiveSimulation::addMuscleTerms(Workspace& ws, Eigen::MatrixXd& K, Eigen::MatrixXd& D) const {
+  calcMuscleKinematics(m_model, ws);
+  const Muscles& mus = m_model.muscles();
+  const auto& start = m_model.crossedStart();
+  const auto& crossed = m_model.crossed();
+  const Eigen::VectorXd& r = ws.momentArmValues;
+  for (int i = 0; i < m_model.nm(); ++i) {
+    // the paper's linear muscle: k where the spring is engaged, b always (τ = r F, l̇ = −rᵀu)
+    const double k = ws.muscleLength[i] > mus.passiveRestLength[i] ? mus.passiveStiffness[i] : 0.0;
+    const double b = mus.passiveDamping[i];
+    for (int e = start[i]; e < start[i + 1]; ++e) {
+      for (int f = start[i]; f < start[i + 1]; ++f) {
+        K(crossed[e], crossed[f]) += k * r[e] * r[f];
+        D(crossed[e], crossed[f]) += b * r[e] * r[f];
+      }
+    }
+  }
+}
+
 Eigen::VectorXd LiveSimulation::supportTorques(const Workspace& ws) const {
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(m_model.nu());
   if (m_standing) return tau;
@@ -178,6 +210,9 @@ void LiveSimulation::control() {
   } else {
     m_so->update(m_ws, tau, m_t);
   }
+  m_aFrom = m_a;
+  m_reserveFrom = m_reserveTau;
+  m_tControl = m_t;
   if (m_coContraction > 0.0) m_so->setEmgTarget(Eigen::VectorXd::Constant(nm, m_coContraction));
   m_so->calcBoxQp(m_qp);
   const SolveResult r = m_qpSolver.solve(m_qp, true);
@@ -193,17 +228,20 @@ void LiveSimulation::control() {
     m_a = Eigen::VectorXd::Zero(nm);
     m_forces = m_so->passiveForce();
   }
-  // non-muscle help: reserves, root residuals and the pelvis support
+  // non-muscle help: reserves on the joints (their share of the joint torques), and the root's
+  // residuals plus the pelvis support (as a force and a moment)
   const Eigen::VectorXd help = m_reserveTau + support;
-  const double muscleSum = muscleTorques(m_ws, m_forces).cwiseAbs().sum();
-  const double helpSum = help.cwiseAbs().sum();
-  m_helpShare = helpSum + muscleSum > 0 ? helpSum / (helpSum + muscleSum) : 0.0;
+  Eigen::VectorXd muscleTau = muscleTorques(m_ws, m_forces).cwiseAbs();
+  Eigen::VectorXd jointHelp = help.cwiseAbs();
   Eigen::Vector3d f = Eigen::Vector3d::Zero(), m = Eigen::Vector3d::Zero();
   int nf = 0, nmo = 0;
   for (int j : m_root) {
     if (m_model.coordinates()[j].rotational && nmo < 3) m[nmo++] = help[j];
     if (!m_model.coordinates()[j].rotational && nf < 3) f[nf++] = help[j];
+    muscleTau[j] = jointHelp[j] = 0.0;
   }
+  const double helpSum = jointHelp.sum(), muscleSum = muscleTau.sum();
+  m_helpShare = helpSum + muscleSum > 0 ? helpSum / (helpSum + muscleSum) : 0.0;
   m_helpForce = f.norm();
   m_helpMoment = m.norm();
 

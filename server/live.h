@@ -6,15 +6,16 @@
 // standing; the push is a disturbance the controller does not know), and the static-optimisation
 // fast path (problems/static_optimization.h, BoxQp) shares them among the muscles; the
 // co-contraction slider is its EMG-tracking term with every muscle's target at that level, so the
-// same torques come from more activation. Between control steps the activations are held and
-// CVODES (BDF, problems/forward_dynamics.h) integrates with the muscles' tensions recomputed at
-// the simulated state, F = a∘F_max + k (l − l_rest)⁺ + b l̇ (the paper's linear muscle: springs
-// and dampers react to the motion at once), the reserves and root residuals the solution asked
-// for, the cursor's spring on the pushed segment and, when standing, Hunt-Crossley foot contact
-// (model/ground_contact.h) fitted to carry the body at the start. "Pelvis fixed" holds the root
-// with its residuals plus a stiff spring-damper that removes the drift between control steps.
-// Everything that is not a muscle (root residuals, reserves, the pelvis spring) is reported as
-// non-muscle help with its share of the generalised forces. SI units.
+// same torques come from more activation. Over the next control period the activations ramp to
+// the new values (a first-order hold) and CVODES (BDF, problems/forward_dynamics.h) integrates with
+// the muscles' tensions recomputed at the simulated state, F = a∘F_max + k (l − l_rest)⁺ + b l̇ (the
+// paper's linear muscle: springs and dampers react to the motion at once), the reserves and root
+// residuals the solution asked for, the cursor's spring on the pushed segment and, when standing,
+// Hunt-Crossley foot contact (model/ground_contact.h) fitted to carry the body at the start.
+// "Pelvis fixed" holds the root with its residuals plus a stiff spring-damper that removes the
+// drift between control steps. Everything that is not a muscle is reported as non-muscle help: the
+// reserves' share of the joint torques, and the root's residuals plus the pelvis support as a force
+// and a moment (with the pelvis fixed that force carries the body's weight). SI units.
 #pragma once
 
 #include "model/ground_contact.h"
@@ -86,7 +87,8 @@ class LiveSimulation {
   /** Muscles whose tension opposes the push's generalised force (empty without a push). */
   const std::vector<int>& resisting() const { return m_resisting; }
   bool pushing() const { return m_push.segment >= 0; }
-  /** Σ|non-muscle generalised force| / Σ|all generalised forces| at the last control step. */
+  /** Σ|reserve torque| / Σ|reserve and muscle torque| over the joints (root excluded), at the
+   * last control step. */
   double helpShare() const { return m_helpShare; }
   /** Root residual force (N) and moment (N·m) magnitudes at the last control step. */
   double helpForce() const { return m_helpForce; }
@@ -95,11 +97,15 @@ class LiveSimulation {
   double realTimeFactor() const { return m_rtf; }
   const std::string& lastError() const { return m_error; }
   long controlSteps() const { return m_controlSteps; }
+  /** CVODES' counters since the last reset. */
+  IntegratorStats integratorStats() const { return m_integrator->stats(); }
 
  private:
   void control();
   Eigen::VectorXd muscleTorques(const Workspace& ws, const Eigen::VectorXd& F) const;
   Eigen::VectorXd supportTorques(const Workspace& ws) const;
+  /** Adds the muscles' passive stiffness Rᵀ k R and damping Rᵀ b R (nu x nu) at ws. */
+  void addMuscleTerms(Workspace& ws, Eigen::MatrixXd& K, Eigen::MatrixXd& D) const;
   std::vector<ExternalLoad> currentLoads(Workspace& ws, bool withPush) const;
 
   const Model& m_model;
@@ -116,7 +122,9 @@ class LiveSimulation {
   std::unique_ptr<StaticOptimizationProblem> m_so;
   BoxQp m_qp;
   BoxQpSolver m_qpSolver;
-  Eigen::VectorXd m_a, m_forces, m_reserveTau;  // (nm), (nm), (nu) held between control steps
+  Eigen::VectorXd m_a, m_forces, m_reserveTau;  // (nm), (nm), (nu) of the last control step
+  Eigen::VectorXd m_aFrom, m_reserveFrom;       // of the one before: ramped from, over a period
+  double m_tControl = 0.0;                      // time of the last control step
   std::vector<ExternalLoad> m_loads;
   std::vector<int> m_resisting;
   double m_helpShare = 0.0, m_helpForce = 0.0, m_helpMoment = 0.0;

@@ -221,8 +221,9 @@ std::string Session::makeFrame(double wallSeconds) {
     v.extra = "\"rtf\":" + num(m_live->realTimeFactor()) +
               ",\"help_share\":" + num(m_live->helpShare()) +
               ",\"help_force\":" + num(m_live->helpForce()) +
-              ",\"help_moment\":" + num(m_live->helpMoment()) + ",\"support\":\"" +
-              (m_live->standing() ? "standing" : "pelvis_fixed") +
+              ",\"help_moment\":" + num(m_live->helpMoment()) +
+              ",\"weight\":" + num(m_model.totalMass() * m_model.gravity().norm()) +
+              ",\"support\":\"" + (m_live->standing() ? "standing" : "pelvis_fixed") +
               "\",\"stiffness\":" + num(m_live->stiffness()) +
               ",\"cocontraction\":" + num(m_live->coContraction()) +
               ",\"pushing\":" + boolText(m_live->pushing()) + ",\"resisting\":" + resisting +

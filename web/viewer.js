@@ -10,7 +10,7 @@ const $ = (id) => document.getElementById(id);
 const DEG = Math.PI / 180;
 
 // activation colour map, the same stops as the colour bar in style.css
-const STOPS = [[0, 0x2040c0], [1 / 3, 0x20c0c0], [2 / 3, 0xe0e020], [1, 0xe04010]].map(
+const STOPS = [[0, 0x3060ff], [1 / 3, 0x20c0c0], [2 / 3, 0xe0e020], [1, 0xe04010]].map(
   ([t, c]) => [t, new THREE.Color(c)]);
 function activationColor(a, out) {
   a = Math.min(1, Math.max(0, a));
@@ -188,7 +188,7 @@ function drawFrame(f) {
   m.muscles.forEach((mu, i) => {
     const hidden = !showMuscles || S.hiddenRegions.has(mu.region);
     const force = f.force[i];
-    const radius = 0.0015 + 0.006 * Math.sqrt(Math.max(0, force) / S.maxForce);
+    const radius = 0.003 + 0.01 * Math.sqrt(Math.max(0, force) / S.maxForce);
     const sel = S.selected && S.selected.kind === 'muscle' && S.selected.index === i;
     const resisting = f.resisting && f.resisting.includes(i);
     activationColor(f.act[i], tmpC);
@@ -244,7 +244,9 @@ function onFrame(f) {
   if (f.mode === 'live') {
     $('time').textContent = `${f.t.toFixed(2)} s`;
     $('rtf').textContent = `real-time factor ${f.rtf.toFixed(2)} (simulated s per computed s)`;
-    $('help').textContent = `non-muscle help ${(100 * f.help_share).toFixed(1)} % of the generalised forces; root ${f.help_force.toFixed(0)} N, ${f.help_moment.toFixed(1)} N·m`;
+    $('help').textContent = `non-muscle help: reserves ${(100 * f.help_share).toFixed(1)} % of the joint torques; ` +
+      `${f.support === 'standing' ? 'balance help on the root' : 'pelvis support'} ${f.help_force.toFixed(0)} N ` +
+      `(${(100 * f.help_force / f.weight).toFixed(0)} % of body weight), ${f.help_moment.toFixed(1)} N·m`;
     if (f.error) status(f.error, true);
   }
   // slider positions follow the shown pose, a few times a second
@@ -446,14 +448,15 @@ function connect() {
       buildModel(msg);
       status(`connected · ${msg.modes.join(', ')}`);
     } else if (msg.type === 'frame') {
-      if (!S.frames) {
-        // centre the camera on the body in its first frame
+      const first = !S.frames;
+      onFrame(msg);
+      if (first) {
+        // centre the camera on the body as its first frame poses it
         const box = new THREE.Box3();
         S.segments.forEach((g) => box.expandByObject(g));
         box.getCenter(S.center);
         setView('front');
       }
-      onFrame(msg);
       // flow control: the server sends at most two frames ahead of what was drawn
       ws.send('{"type":"ack"}');
     } else if (msg.type === 'error') {

@@ -108,14 +108,15 @@ test('a scrubbed replay shows the pose and activations of the solution files', a
   }
   const moved = Math.hypot(...hands[2].map((v, d) => v - hands[0][d]));
   assert.ok(moved > 0.005, `the right hand moves between 0.1 s and 0.55 s (${moved} m)`);
-  // play resumes from the scrubbed time at real speed
-  await page.evaluate(() => window.sinew.send({ type: 'play' }));
+  // played at a quarter of real speed from 0.1 s, the shown time advances at that rate
+  await scrubTo(0.1);
+  await page.evaluate(() => { window.sinew.send({ type: 'speed', value: 0.25 }); window.sinew.send({ type: 'play' }); });
   const a = await waitFrame(() => { const f = window.sinew.frame; return f.playing ? f : null; });
-  const t0 = Date.now();
-  await new Promise((r) => setTimeout(r, 500));
+  const wa = Date.now();
+  await new Promise((r) => setTimeout(r, 1000));
   const b = await frame();
-  const rate = (b.t - a.t) / ((Date.now() - t0) / 1000);
-  assert.ok(b.playing === false || (rate > 0.6 && rate < 1.4), `replays at real speed (${rate})`);
+  const rate = (b.t - a.t) / ((Date.now() - wa) / 1000);
+  assert.ok(b.playing && rate > 0.15 && rate < 0.35, `plays at the chosen speed (${rate} replay s per s)`);
   await page.evaluate(() => window.sinew.send({ type: 'pause' }));
 });
 
@@ -182,13 +183,13 @@ test('live mode standing: the body stands on the floor, the help it needs is sho
   await page.evaluate(() => window.sinew.send({ type: 'support', mode: 'standing' }));
   const f = await waitFrame(() => { const f = window.sinew.frame; return f.support === 'standing' && f.t > 1.0 ? f : null; }, undefined, 60000);
   const model = await page.evaluate(() => window.sinew.model);
-  const pelvis = model.segments.findIndex((x) => x.name === 'pelvis');
+  const ty = model.coordinates.findIndex((c) => c.name === 'pelvis_ty');
   assert.ok(f.loads.length >= 6 * 2, 'contact loads on both feet');
   const up = f.loads.filter((_, k) => k % 6 === 4).reduce((a, b) => a + b, 0);
   assert.ok(up > 500 && up < 900, `the floor carries the body (${up} N)`);
-  assert.ok(Math.abs(f.q_ref[pelvis] - f.q[pelvis]) < 1, 'still standing');
+  assert.ok(Math.abs(f.q[ty] - f.q_ref[ty]) < 0.05, `still standing (pelvis ${f.q[ty] - f.q_ref[ty]} m from its height)`);
   assert.ok(f.help_share >= 0 && f.help_share < 1);
   const text = await page.evaluate(() => document.getElementById('help').textContent);
-  assert.match(text, /non-muscle help \d/);
+  assert.match(text, /non-muscle help: reserves \d.*balance help on the root \d+ N/);
   await page.screenshot({ path: join(SHOTS, 'standing.png') });
 });
