@@ -112,6 +112,9 @@ std::string makeFrameMessage(const Model& model, const Workspace& ws, const Fram
   out.reserve(64 * 1024);
   out += "{\"type\":\"frame\",\"mode\":\"" + values.mode + "\",\"t\":";
   appendNumber(out, values.time);
+  out += ",\"clock\":";
+  char clock[32];
+  out.append(clock, static_cast<size_t>(std::snprintf(clock, sizeof(clock), "%.4f", values.clock)));
   if (!values.extra.empty()) out += "," + values.extra;
   appendArray(out, "q", ws.q);
   // poses: position then quaternion (x, y, z, w) per segment

@@ -27,7 +27,8 @@ nlohmann::json makeModelJson(const Model& model);
 /** What a frame shows besides the pose. */
 struct FrameValues {
   std::string mode;
-  double time = 0.0;
+  double time = 0.0;   ///< of the motion shown (replay or simulated time)
+  double clock = 0.0;  ///< s of wall time the session has run, to measure rates against
   Eigen::VectorXd activations, forces;  ///< (nm)
   std::vector<ExternalLoad> loads;      ///< drawn as arrows from their point
   /** Extra JSON members written verbatim, e.g. "\"playing\":true" (comma separated, no braces). */

@@ -187,6 +187,8 @@ std::string Session::makeFrame(double wallSeconds) {
   std::lock_guard<std::mutex> lock(m_mutex);
   FrameValues v;
   v.mode = m_mode;
+  m_clock += wallSeconds;
+  v.clock = m_clock;
   Eigen::VectorXd q;
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(m_model.nu());
   if (m_mode == "replay") {

@@ -48,6 +48,7 @@ class Session {
   mutable std::mutex m_mutex;  // everything below, and m_ws
   std::string m_mode;
   double m_time = 0.0;
+  double m_clock = 0.0;  // wall seconds of makeFrame calls
   bool m_playing = true;
   double m_speed = 1.0;
   Eigen::VectorXd m_pose;  // (nq) pose mode

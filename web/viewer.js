@@ -67,8 +67,8 @@ function send(command) {
   if (S.ws && S.ws.readyState === WebSocket.OPEN) S.ws.send(JSON.stringify(command));
 }
 
-const boneMaterial = new THREE.MeshStandardMaterial({ color: 0xe8dcc0, roughness: 0.6 });
-const selectedMaterial = new THREE.MeshStandardMaterial({ color: 0x66ccff, roughness: 0.5 });
+// translucent bones: the muscles run inside the capsules
+const boneMaterial = new THREE.MeshStandardMaterial({ color: 0xe8dcc0, roughness: 0.6, transparent: true, opacity: 0.45, depthWrite: false });
 const unitCylinder = new THREE.CylinderGeometry(1, 1, 1, 6, 1, true);
 unitCylinder.translate(0, 0.5, 0);  // from its base along +y
 
@@ -255,6 +255,11 @@ function onFrame(f) {
     S.sliders.forEach((s, j) => { if (s) { s.input.value = f.q[j] * s.scale; s.show(); } });
   }
   recordSelection(f);
+  if (S.watch && f.q_ref) {
+    // the test hook's log: every frame's largest |q − q_ref| over the watched coordinates
+    const e = Math.max(...S.watch.map((j) => Math.abs(f.q[j] - f.q_ref[j])));
+    S.watchLog.push([f.t, f.pushing, e]);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -471,7 +476,16 @@ function connect() {
 }
 connect();
 
-renderer.setAnimationLoop(() => { controls.update(); renderer.render(scene, camera); });
+renderer.setAnimationLoop(() => {
+  // the cursor's spring while dragging: from the grabbed point to the cursor
+  springLine.visible = !!S.dragging;
+  if (S.dragging) {
+    const d = S.dragging;
+    springLine.geometry.setFromPoints([S.segments[d.index].localToWorld(d.local.clone()), d.target]);
+  }
+  controls.update();
+  renderer.render(scene, camera);
+});
 
 // the hook the browser tests use
 window.sinew = {
@@ -494,6 +508,9 @@ window.sinew = {
     box.checked = visible;
     box.dispatchEvent(new Event('change'));
   },
+  /** Logs [t, pushing, max |q − q_ref| over coordinates] of every live frame from now on. */
+  watch(coordinates) { S.watch = coordinates; S.watchLog = []; },
+  get watchLog() { return S.watchLog; },
   /** Frames after the next one that satisfies pred (resolves with it). */
   waitFrame(pred, timeoutMs = 10000) {
     return new Promise((resolve, reject) => {

@@ -111,12 +111,14 @@ test('a scrubbed replay shows the pose and activations of the solution files', a
   // played at a quarter of real speed from 0.1 s, the shown time advances at that rate
   await scrubTo(0.1);
   await page.evaluate(() => { window.sinew.send({ type: 'speed', value: 0.25 }); window.sinew.send({ type: 'play' }); });
-  const a = await waitFrame(() => { const f = window.sinew.frame; return f.playing ? f : null; });
-  const wa = Date.now();
+  await waitFrame(() => { const f = window.sinew.frame; return f.playing ? f : null; });
+  await new Promise((r) => setTimeout(r, 300));
+  const a = await frame();
   await new Promise((r) => setTimeout(r, 1000));
   const b = await frame();
-  const rate = (b.t - a.t) / ((Date.now() - wa) / 1000);
-  assert.ok(b.playing && rate > 0.15 && rate < 0.35, `plays at the chosen speed (${rate} replay s per s)`);
+  // against the server's clock: what the browser's own lag does not change
+  const rate = (b.t - a.t) / (b.clock - a.clock);
+  assert.ok(b.playing && Math.abs(rate - 0.25) < 0.03, `plays at the chosen speed (${rate} replay s per s)`);
   await page.evaluate(() => window.sinew.send({ type: 'pause' }));
 });
 
@@ -137,11 +139,13 @@ test('a pose slider moves the joint and the server recomputes the muscle paths',
   const f = await waitFrame((j) => { const f = window.sinew.frame; return f.mode === 'pose' && Math.abs(f.q[j] - Math.PI / 2) < 1e-4 ? f : null; }, j);
   assert.ok(f.len[biceps] < before.len[biceps] - 0.01, `biceps shortens (${before.len[biceps]} -> ${f.len[biceps]} m)`);
   // the muscle's moment arms at this pose, on request
-  const reply = await page.evaluate(async (name) => {
+  await page.evaluate((name) => {
     window.sinew.select('muscle', window.sinew.model.muscles.findIndex((m) => m.name === name));
-    await new Promise((r) => setTimeout(r, 300));
-    return document.getElementById('selected').textContent;
   }, model.muscles[biceps].name);
+  const reply = await waitFrame(() => {
+    const text = document.getElementById('selected').textContent;
+    return text.includes('moment arms') ? text : null;
+  });
   assert.match(reply, /moment arms: .*elbow_flexion_r/);
   await page.screenshot({ path: join(SHOTS, 'pose.png') });
 });
@@ -160,7 +164,6 @@ test('live mode: a push on the hand deflects the arm, resisting muscles activate
   await page.evaluate((target) => window.sinew.send({ type: 'push', segment: 'carpus_r', point: [0, 0, 0], target }), target);
   const t0 = rest.t;
   const pushed = await waitFrame((t0) => { const f = window.sinew.frame; return f.pushing && f.t > t0 + 1.0 ? f : null; }, t0, 60000);
-  await page.screenshot({ path: join(SHOTS, 'live.png') });
   const p1 = pushed.seg.slice(7 * s, 7 * s + 3);
   const moved = p1[0] - p0[0];
   assert.ok(moved > 0.01, `the wrist gives way forward (${moved} m)`);
@@ -168,15 +171,26 @@ test('live mode: a push on the hand deflects the arm, resisting muscles activate
   const mean = (f) => pushed.resisting.reduce((sum, i) => sum + f.act[i], 0) / pushed.resisting.length;
   assert.ok(mean(pushed) > mean(rest) + 0.005 && mean(pushed) > 1.5 * mean(rest),
     `resisting muscles activate more (${mean(rest)} -> ${mean(pushed)})`);
-  // released: back within RECOVERY_DEG on every arm coordinate in RECOVERY_SECONDS
+  await page.evaluate(() => window.sinew.setView('side'));
+  await new Promise((r) => setTimeout(r, 500));
+  await page.screenshot({ path: join(SHOTS, 'live.png') });
+  await page.evaluate(() => window.sinew.setView('front'));
+  // released: back within RECOVERY_DEG on every arm coordinate in RECOVERY_SECONDS, judged on
+  // every frame the page receives (polling from here is slower than the simulation)
+  await page.evaluate((arm) => window.sinew.watch(arm), arm);
   await page.evaluate(() => window.sinew.send({ type: 'release' }));
-  const t1 = pushed.t;
-  const back = await waitFrame(({ arm, tol }) => {
-    const f = window.sinew.frame;
-    return !f.pushing && arm.every((j) => Math.abs(f.q[j] - f.q_ref[j]) < tol) ? f : null;
-  }, { arm, tol: RECOVERY_DEG * DEG }, 60000);
-  assert.ok(back.t - t1 < RECOVERY_SECONDS, `posture back in ${back.t - t1} s`);
-  assert.ok(back.rtf > 0, 'the page is told the real-time factor');
+  const done = await waitFrame((span) => {
+    const log = window.sinew.watchLog;
+    const k = log.findIndex((r) => !r[1]);
+    return k >= 0 && log[log.length - 1][0] > log[k][0] + span ? log : null;
+  }, RECOVERY_SECONDS + 0.5, 60000);
+  const released = done.findIndex((r) => !r[1]);
+  const back = done.slice(released).find((r) => r[2] < RECOVERY_DEG * DEG);
+  assert.ok(back, `the posture comes back within ${RECOVERY_DEG} degrees`);
+  assert.ok(back[0] - done[released][0] < RECOVERY_SECONDS,
+    `posture back in ${back[0] - done[released][0]} s (released at ${done[released][0]} s)`);
+  const last = await frame();
+  assert.ok(last.rtf > 0, 'the page is told the real-time factor');
 });
 
 test('live mode standing: the body stands on the floor, the help it needs is shown', async () => {
