@@ -123,6 +123,33 @@ TEST(Session, BadCommandsGetErrorsAndChangeNothing) {
   EXPECT_GT(inspect["moment_arms"]["elbow"].get<double>(), 0.0);
 }
 
+TEST(Session, ReplaysAtTheChosenSpeedAndScrubs) {
+  const auto model = arm();
+  ReplayData replay;
+  replay.time = Eigen::Vector3d(0.0, 1.0, 2.0);
+  replay.q = Eigen::MatrixXd::Zero(3, model->nq());
+  replay.q.col(1) << 0.0, 1.0, 0.5;
+  Session session(*model, replay, LiveOptions());
+  EXPECT_EQ(session.mode(), "replay");
+  auto frame = [&](double dt) { return nlohmann::json::parse(session.makeFrame(dt)); };
+  EXPECT_EQ(session.handleCommand(R"({"type": "speed", "value": 0.5})"), "");
+  frame(0.2);
+  const nlohmann::json f = frame(0.2);  // 0.4 s of wall time at half speed
+  EXPECT_NEAR(f["t"].get<double>(), 0.2, 1e-9);
+  EXPECT_NEAR(f["q"][1].get<double>(), 0.2, 1e-4);
+  EXPECT_TRUE(f["playing"].get<bool>());
+  EXPECT_EQ(session.handleCommand(R"({"type": "pause"})"), "");
+  EXPECT_EQ(session.handleCommand(R"({"type": "seek", "time": 1.5})"), "");
+  const nlohmann::json s = frame(0.5);  // paused: the clock runs, the replay does not
+  EXPECT_NEAR(s["t"].get<double>(), 1.5, 1e-9);
+  EXPECT_NEAR(s["q"][1].get<double>(), 0.75, 1e-4);
+  EXPECT_NEAR(s["clock"].get<double>(), 0.9, 1e-9);
+  EXPECT_EQ(session.handleCommand(R"({"type": "play"})"), "");
+  const nlohmann::json e = frame(5.0);  // stops at the end
+  EXPECT_NEAR(e["t"].get<double>(), 2.0, 1e-9);
+  EXPECT_FALSE(e["playing"].get<bool>());
+}
+
 TEST(LiveSimulation, HoldsThePostureGivesWayToAPushAndRecovers) {
   const auto model = arm();
   Eigen::VectorXd qRef = model->defaultQ();

@@ -108,17 +108,13 @@ test('a scrubbed replay shows the pose and activations of the solution files', a
   }
   const moved = Math.hypot(...hands[2].map((v, d) => v - hands[0][d]));
   assert.ok(moved > 0.005, `the right hand moves between 0.1 s and 0.55 s (${moved} m)`);
-  // played at a quarter of real speed from 0.1 s, the shown time advances at that rate
+  // play from the scrubbed time: the shown time advances (the clock's rate is session_test's)
   await scrubTo(0.1);
   await page.evaluate(() => { window.sinew.send({ type: 'speed', value: 0.25 }); window.sinew.send({ type: 'play' }); });
-  await waitFrame(() => { const f = window.sinew.frame; return f.playing ? f : null; });
-  await new Promise((r) => setTimeout(r, 300));
-  const a = await frame();
-  await new Promise((r) => setTimeout(r, 1000));
-  const b = await frame();
-  // against the server's clock: what the browser's own lag does not change
-  const rate = (b.t - a.t) / (b.clock - a.clock);
-  assert.ok(b.playing && Math.abs(rate - 0.25) < 0.03, `plays at the chosen speed (${rate} replay s per s)`);
+  const a = await waitFrame(() => { const f = window.sinew.frame; return f.playing ? f : null; });
+  const b = await waitFrame((t) => { const f = window.sinew.frame; return f.t > t + 0.02 ? f : null; }, a.t);
+  assert.ok(b.t > a.t && b.speed === 0.25);
+  assert.equal(await page.evaluate(() => document.getElementById('play').textContent), 'pause');
   await page.evaluate(() => window.sinew.send({ type: 'pause' }));
 });
 
