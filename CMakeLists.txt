@@ -94,12 +94,23 @@ sinew_library(sinew_solvers DIRS solvers
 sinew_library(sinew_problems DIRS problems
   PUBLIC_LIBS sinew_model sinew_capture sinew_solvers Threads::Threads)
 
+# server/: the browser viewer's web server (civetweb) and what it streams. Debian's civetweb CMake
+# package names a /usr/bin/civetweb it does not install, so the library is found directly.
+find_path(CIVETWEB_INCLUDE_DIR civetweb.h)
+find_library(CIVETWEB_LIBRARY civetweb)
+if(NOT CIVETWEB_INCLUDE_DIR OR NOT CIVETWEB_LIBRARY)
+  message(FATAL_ERROR "civetweb not found: install libcivetweb-dev (scripts/setup)")
+endif()
+sinew_library(sinew_server DIRS server
+  PUBLIC_LIBS sinew_problems nlohmann_json::nlohmann_json PRIVATE_LIBS ${CIVETWEB_LIBRARY})
+target_include_directories(sinew_server SYSTEM PRIVATE ${CIVETWEB_INCLUDE_DIR})
+
 # the commands are a library too, so the Python extension runs the very same code as `sinew`
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
 list(REMOVE_ITEM app_srcs ${CMAKE_SOURCE_DIR}/app/main.cpp)
 add_library(sinew_app STATIC ${app_srcs})
 set_target_properties(sinew_app PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(sinew_app PUBLIC sinew_problems sinew_capture sinew_model sinew_solvers
+target_link_libraries(sinew_app PUBLIC sinew_server sinew_problems sinew_capture sinew_model sinew_solvers
   nlohmann_json::nlohmann_json CLI11::CLI11 yaml-cpp)
 target_compile_definitions(sinew_app PRIVATE SINEW_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_executable(sinew ${CMAKE_SOURCE_DIR}/app/main.cpp)

@@ -30,6 +30,7 @@ void registerCommands(CLI::App& app) {
   registerImpedanceCommands(app);
   registerConvertCommands(app);
   registerOptimalControlCommands(app);
+  registerServeCommands(app);
 }
 
 namespace {

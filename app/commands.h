@@ -28,5 +28,6 @@ void registerCalibrateCommands(CLI::App& app);
 void registerImpedanceCommands(CLI::App& app);
 void registerConvertCommands(CLI::App& app);
 void registerOptimalControlCommands(CLI::App& app);
+void registerServeCommands(CLI::App& app);
 
 }  // namespace sinew::app
