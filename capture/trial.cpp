@@ -192,8 +192,8 @@ TimeSeries mappedAccelerometers(const std::string& file,
 }
 
 TimeSeries loadAccelerometers(const std::string& file, const Model& model,
-                              const std::vector<std::pair<std::string, std::string>>& channels) {
-  const TimeSeries raw = channels.empty() ? readSto(file) : mappedAccelerometers(file, channels);
+                              const std::vector<std::pair<std::string, std::string>>& mapping) {
+  const TimeSeries raw = mapping.empty() ? readSto(file) : mappedAccelerometers(file, mapping);
   const std::vector<std::string> channels = accelerometerChannelNames(model);
   for (const std::string& label : raw.labels) {
     if (std::find(channels.begin(), channels.end(), label) == channels.end())

@@ -15,7 +15,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <limits>
 #include <sstream>
 
@@ -259,7 +258,14 @@ double scalar(const C3dData& data, const std::string& group, const std::string& 
   if (p->type == C3dParameter::Type::Char || p->values.empty()) {
     throw InputError(data.source + ": " + paramName(group, name) + " must hold a number");
   }
-  return asCount ? p->count(0) : p->values[0];
+  if (!asCount) return p->values[0];
+  const double v = p->count(0);
+  // checked here so that every cast of a count to an integer is defined
+  if (!(v >= 0 && v <= 2147483647.0)) {
+    throw InputError(data.source + ": " + paramName(group, name) + " is " + number(v) +
+                     " (expected a count)");
+  }
+  return v;
 }
 
 void requireFinite(const C3dData& data, double value, const std::string& what) {
@@ -272,6 +278,12 @@ void requireFinite(const C3dData& data, double value, const std::string& what) {
 long long fieldNumber(const C3dData& data, const C3dParameter& p, const std::string& name) {
   if (p.type == C3dParameter::Type::Char || p.values.empty()) {
     throw InputError(data.source + ": TRIAL:" + name + " must hold numbers");
+  }
+  for (std::size_t i = 0; i < std::min<std::size_t>(2, p.values.size()); ++i) {
+    if (!(p.count(i) >= 0 && p.count(i) <= 65535)) {
+      throw InputError(data.source + ": TRIAL:" + name + " word " + std::to_string(i + 1) + " is " +
+                       number(p.count(i)) + " (expected 0..65535)");
+    }
   }
   const long long low = static_cast<long long>(p.count(0));
   const long long high = p.values.size() > 1 ? static_cast<long long>(p.count(1)) : 0;
@@ -474,7 +486,10 @@ C3dData parseC3d(const std::uint8_t* bytes, std::size_t size, const std::string&
   } else if (const auto* frames = data.findParameter("POINT", "FRAMES");
              frames != nullptr && frames->type == C3dParameter::Type::Float &&
              !frames->values.empty() && frames->values[0] > 65535.0) {
-    requireFinite(data, frames->values[0], "POINT:FRAMES");
+    if (!(frames->values[0] <= 2147483647.0)) {
+      throw InputError(source + ": POINT:FRAMES is " + number(frames->values[0]) +
+                       " (expected a frame count)");
+    }
     numFrames = static_cast<long long>(frames->values[0]);
   } else {
     numFrames = last - first + 1;
@@ -630,8 +645,13 @@ C3dData parseC3d(const std::uint8_t* bytes, std::size_t size, const std::string&
 C3dData readC3d(const std::string& path) {
   std::ifstream file(path, std::ios::binary);
   if (!file) throw InputError(path + ": cannot open the C3D file");
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(file)),
-                                        std::istreambuf_iterator<char>());
+  // one read of the whole file (an istreambuf_iterator copy costs 4 times the parse)
+  file.seekg(0, std::ios::end);
+  const std::streamoff size = file.tellg();
+  file.seekg(0, std::ios::beg);
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(std::max<std::streamoff>(size, 0)));
+  file.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  if (!file) throw InputError(path + ": cannot read the C3D file");
   return parseC3d(bytes.data(), bytes.size(), path);
 }
 

@@ -75,6 +75,9 @@ std::vector<ForcePlate> readForcePlates(const C3dData& data) {
   if (used->type == C3dParameter::Type::Char || used->values.empty()) {
     throw InputError(data.source + ": FORCE_PLATFORM:USED must be a number");
   }
+  if (!(used->count(0) >= 0 && used->count(0) <= 255)) {
+    throw InputError(data.source + ": FORCE_PLATFORM:USED must be a plate count (0 to 255)");
+  }
   const int n = static_cast<int>(used->count(0));
   if (n == 0) return plates;
   const double pointPerMetre =
@@ -88,11 +91,12 @@ std::vector<ForcePlate> readForcePlates(const C3dData& data) {
   for (int k = 0; k < n; ++k) {
     ForcePlate plate;
     const std::string name = data.source + ": force plate " + std::to_string(k + 1);
-    plate.type = static_cast<int>(type.values[k]);
-    if (plate.type < 1 || plate.type > 4) {
-      throw InputError(name + ": FORCE_PLATFORM:TYPE " + std::to_string(plate.type) +
+    const double plateType = type.values[k];
+    if (plateType != 1 && plateType != 2 && plateType != 3 && plateType != 4) {
+      throw InputError(name + ": FORCE_PLATFORM:TYPE " + io_detail::formatDouble(plateType) +
                        " is not supported (types 1 to 4)");
     }
+    plate.type = static_cast<int>(plateType);
     const std::size_t nc = plate.type == 3 ? 8 : 6;
     if (perPlate < nc || channel.values.size() < perPlate * (k + 1)) {
       throw InputError(name + ": FORCE_PLATFORM:CHANNEL needs " + std::to_string(nc) +
@@ -199,7 +203,9 @@ ForcePlateSeries calcForcePlateSeries(const C3dData& data, const ForcePlate& pla
   std::vector<double> baseline(nc, 0.0);
   if (options.subtractZero) {
     const auto* zero = data.findParameter("FORCE_PLATFORM", "ZERO");
-    if (zero != nullptr && zero->type != C3dParameter::Type::Char && zero->values.size() >= 2) {
+    if (zero != nullptr && zero->type != C3dParameter::Type::Char && zero->values.size() >= 2 &&
+        zero->values[0] >= 0 && zero->values[0] <= 1e9 && zero->values[1] >= 0 &&
+        zero->values[1] <= 1e9) {  // else no usable range: no baseline
       // ZERO names point frames (1-based, counted from the first frame); 0 0 means none
       const long long first = static_cast<long long>(zero->values[0]);
       const long long last = static_cast<long long>(zero->values[1]);

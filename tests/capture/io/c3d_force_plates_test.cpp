@@ -8,8 +8,8 @@
 #include "capture/io/sto.h"
 #include "model/errors.h"
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include <cmath>
 
@@ -235,6 +235,10 @@ TEST(ForcePlates, BadParametersNameThemselves) {
   C3dData d = syntheticPlateFile(2, 6);
   d.groups[0].find("TYPE")->values = {7};
   EXPECT_NE(message(d).find("FORCE_PLATFORM:TYPE 7"), std::string::npos) << message(d);
+  d.groups[0].find("TYPE")->values = {1e30};  // a float beyond int: named, not cast
+  EXPECT_NE(message(d).find("FORCE_PLATFORM:TYPE 1e+30"), std::string::npos) << message(d);
+  d.groups[0].find("USED")->values = {-1};
+  EXPECT_NE(message(d).find("FORCE_PLATFORM:USED must be a plate count"), std::string::npos);
   d = syntheticPlateFile(2, 6);
   d.groups[0].find("CHANNEL")->values[2] = 9;
   EXPECT_NE(message(d).find("FORCE_PLATFORM:CHANNEL 3 is 9"), std::string::npos) << message(d);
