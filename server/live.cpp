@@ -216,7 +216,6 @@ void LiveSimulation::control() {
   if (m_coContraction > 0.0) m_so->setEmgTarget(Eigen::VectorXd::Constant(nm, m_coContraction));
   m_so->calcBoxQp(m_qp);
   const SolveResult r = m_qpSolver.solve(m_qp, true);
-  ++m_controlSteps;
   if (r.x.size() == m_so->numVariables() && r.x.allFinite()) {
     m_a = r.x.head(nm);
     m_forces = m_so->calcMuscleForces(r.x);

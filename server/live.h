@@ -96,7 +96,6 @@ class LiveSimulation {
   /** Simulated seconds per second of computing, over the last advance() calls. */
   double realTimeFactor() const { return m_rtf; }
   const std::string& lastError() const { return m_error; }
-  long controlSteps() const { return m_controlSteps; }
   /** CVODES' counters since the last reset. */
   IntegratorStats integratorStats() const { return m_integrator->stats(); }
 
@@ -134,7 +133,6 @@ class LiveSimulation {
   std::unique_ptr<CvodesIntegrator> m_integrator;
   Eigen::VectorXd m_y;
   double m_rtf = 0.0;
-  long m_controlSteps = 0;
   std::string m_error;
 };
 

@@ -160,11 +160,6 @@ bool WebServer::send(int client, const std::string& text) {
   return it != m_clients.end() && write(it->second.conn, text);
 }
 
-void WebServer::broadcast(const std::string& text) {
-  std::lock_guard<std::mutex> lock(m_mutex);
-  for (const auto& [id, client] : m_clients) write(client.conn, text);
-}
-
 void WebServer::broadcastFrame(const std::string& text) {
   std::lock_guard<std::mutex> lock(m_mutex);
   for (auto& [id, client] : m_clients) {

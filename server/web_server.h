@@ -1,8 +1,8 @@
 // web_server.h: a local HTTP server for static files with one WebSocket endpoint, on civetweb.
 // Files come from a document root; the WebSocket at /ws carries text messages both ways. Each
 // connected client has a numeric id; callbacks run on civetweb's worker threads, so the handler
-// must be thread-safe. send() and broadcast() may be called from any thread, also while a client
-// disconnects (a closed client is dropped under the same lock that guards writing to it).
+// must be thread-safe. send() and broadcastFrame() may be called from any thread, also while a
+// client disconnects (a closed client is dropped under the same lock that guards writing to it).
 // Frames are flow-controlled: broadcastFrame() skips a client that has kFrameWindow frames it has
 // not acknowledged yet, so a slow browser (software WebGL, a busy machine) always gets the newest
 // frame instead of a growing backlog of old ones.
@@ -48,8 +48,6 @@ class WebServer {
   std::string address() const;
   /** Sends a text message to one client; false when it is gone. */
   bool send(int client, const std::string& text);
-  /** Sends a text message to every client. */
-  void broadcast(const std::string& text);
   /** Sends a frame to every client with fewer than kFrameWindow frames unacknowledged. */
   void broadcastFrame(const std::string& text);
   /** A client has drawn one of its frames. */

@@ -189,6 +189,12 @@ TEST(LiveSimulation, HoldsThePostureGivesWayToAPushAndRecovers) {
   ASSERT_TRUE(live.advance(1.0));
   EXPECT_LT((live.q() - qRef).cwiseAbs().maxCoeff(), 2e-2);
   EXPECT_GT(live.realTimeFactor(), 0.0);
+  // co-contraction: the same posture held with more activation in every muscle
+  const double relaxed = live.activations().mean();
+  live.setCoContraction(0.2);
+  ASSERT_TRUE(live.advance(0.5)) << live.lastError();
+  EXPECT_GT(live.activations().mean(), relaxed + 0.05);
+  EXPECT_LT((live.q() - qRef).cwiseAbs().maxCoeff(), 2e-2);
 }
 
 }  // namespace
