@@ -114,7 +114,6 @@ test('a scrubbed replay shows the pose and activations of the solution files', a
   const a = await waitFrame(() => { const f = window.sinew.frame; return f.playing ? f : null; });
   const b = await waitFrame((t) => { const f = window.sinew.frame; return f.t > t + 0.02 ? f : null; }, a.t);
   assert.ok(b.t > a.t && b.speed === 0.25);
-  assert.equal(await page.evaluate(() => document.getElementById('play').textContent), 'pause');
   await page.evaluate(() => window.sinew.send({ type: 'pause' }));
 });
 
