@@ -9,13 +9,14 @@
 
 #include "capture/io/c3d.h"
 #include "capture/io/c3d_tables.h"
+#include "capture/io/output_file.h"
 #include "capture/io/sto.h"
 #include "capture/io/trc.h"
 #include "model/errors.h"
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
+#include <sstream>
 
 namespace sinew::app {
 namespace {
@@ -45,7 +46,7 @@ int runConvert(const ConvertOptions& o) {
   makeDirectory(o.out);
   const std::string stem = std::filesystem::path(o.file).stem().string();
 
-  std::ofstream manifest(o.out + "/trial.yaml");
+  std::ostringstream manifest;  // written through an OutputFile once complete
   manifest << "format: sinew-trial-1\nname: " << quoted(stem)
            << "\ndescription: " << quoted("converted from " + o.file + " by sinew convert") << "\n";
   std::cout << o.file << ": " << data.numFrames() << " frames at " << data.pointRate << " Hz, "
@@ -75,7 +76,7 @@ int runConvert(const ConvertOptions& o) {
       }
     }
   }
-  if (!manifest) throw InputError(o.out + "/trial.yaml: write failed");
+  writeTextFile(o.out + "/trial.yaml", manifest.str());
   std::cout << "  " << o.out << "/trial.yaml\n";
   return 0;
 }

@@ -20,7 +20,6 @@
 #include "problems/optimal_control_trial.h"
 
 #include <cstdio>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -204,7 +203,7 @@ int runOptimalControl(OptimalControlCommandOptions o) {
   if (!o.weldJoints.empty()) s["welded_joints"] = splitNames(o.weldJoints);
   s["kinematics"] = {
       {"q_source", kin.qSource}, {"udot_source", kin.udotSource}, {"lowpass_hz", k.lowpass}};
-  std::ofstream(out + "/summary.json") << s.dump(2) << "\n";
+  writeJson(out + "/summary.json", s);
   drawFigures("optimal-control", out);
 
   std::cout << "optimal control of trial '" << trial.name << "' on model '" << model->name()

@@ -409,9 +409,23 @@ def compare_emg(model, trial, solution, out=None, **options):
                 out, options, progress_flag=False)
 
 
+def optimal_control(model, trial, out=None, **options):
+    """Muscle-redundancy optimal control over the whole trial by direct collocation
+    (`sinew optimal-control MODEL TRIAL`): activation dynamics and compliant tendons.
+
+    Returns a Result: activations, excitations, forces (tendon forces, N),
+    normalized_tendon_forces, fiber_lengths (m), fiber_velocities (m/s) (points, muscles),
+    reserves, torques (points, coordinates), static_activations (the static-optimisation initial
+    guess), each a Table with time and labels; summary (status, iterations, objective parts,
+    residuals, solve_seconds, ...).
+    """
+    return _run("optimal-control", [_path(model, "model"), _path(trial, "trial")], out, options)
+
+
 # each function's help ends with its command's options, spelt as keywords; a new command is one
 # function calling _run and one entry here
-_COMMANDS = {solve: "solve", impedance: "impedance", reconstruct: "reconstruct", compare_emg: "emg"}
+_COMMANDS = {solve: "solve", impedance: "impedance", reconstruct: "reconstruct", compare_emg: "emg",
+             optimal_control: "optimal-control"}
 
 
 def _keyword_help(command):
@@ -435,4 +449,4 @@ for _function, _command in _COMMANDS.items():
                           + _keyword_help(_command) + "\n")
 
 __all__ = ["Model", "Trial", "Table", "Result", "InputError", "SinewWarning", "read_sto", "solve",
-           "impedance", "reconstruct", "compare_emg"]
+           "impedance", "reconstruct", "compare_emg", "optimal_control"]

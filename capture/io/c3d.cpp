@@ -7,6 +7,7 @@
 // count is checked against the bytes that remain before anything is allocated, so a malformed
 // file costs at most a few times its own size.
 #include "capture/io/c3d.h"
+#include "capture/io/output_file.h"
 
 #include "model/errors.h"
 
@@ -1060,11 +1061,10 @@ std::vector<std::uint8_t> encodeC3d(const C3dData& data) {
 
 void writeC3d(const std::string& path, const C3dData& data) {
   const auto bytes = encodeC3d(data);
-  std::ofstream file(path, std::ios::binary);
-  if (!file) throw InputError(path + ": cannot write the C3D file");
-  file.write(reinterpret_cast<const char*>(bytes.data()),
-             static_cast<std::streamsize>(bytes.size()));
-  if (!file) throw InputError(path + ": error writing the C3D file");
+  OutputFile file(path);
+  file.stream().write(reinterpret_cast<const char*>(bytes.data()),
+                      static_cast<std::streamsize>(bytes.size()));
+  file.commit();
 }
 
 }  // namespace sinew

@@ -15,7 +15,7 @@ from conftest import arm_motion, run_sinew
 
 # wall and CPU clock readings, and the solution folder (each side reads its own)
 TIMINGS = {"solve_seconds", "frames_per_second", "time_per_frame_ms_median", "seconds",
-           "cpu_seconds", "cpu_per_trial_second", "wall_seconds", "solution"}
+           "cpu_seconds", "cpu_per_trial_second", "wall_seconds", "solution", "setup_seconds"}
 
 
 def strip_timings(value):
@@ -153,6 +153,18 @@ def test_reconstruct_and_emg_equal_command(solved, model, trial, tmp_path):
     assert emg.summary["channels"]["flexors"]["muscles"] == ["elbow_flexor", "biarticular_flexor"]
     assert emg.overlay.labels == ["flexors_emg", "flexors_prediction", "extensors_emg",
                                   "extensors_prediction"]
+
+
+def test_optimal_control_equals_command(model, trial, tmp_path):
+    args = ["--time", "0.2,0.4", "--tendon", "rigid"]
+    code, log = run_sinew("optimal-control", "arm2_6m", trial.path, "--out", tmp_path,
+                          "--no-progress", *args)
+    assert code == 0, log
+    oc = sinew.optimal_control(model, trial, time=(0.2, 0.4), tendon="rigid")
+    assert_same_as_command(oc, str(tmp_path), ["activations", "excitations", "forces", "reserves"])
+    n = oc.summary["collocation_points"]
+    assert oc.activations.values.shape == (n, 6) and oc.activations.labels == model.muscles
+    assert oc.summary["max_torque_residual_Nm"] < 1e-6
 
 
 def test_gil_released_while_solving(model, trial):
