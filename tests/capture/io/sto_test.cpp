@@ -153,7 +153,7 @@ TEST(Sto, ErrorsNameFileLineAndColumn) {
                  {"test.sto:9", "'b'", "time 0.1", "nan"});
   expectContains(errorOf(head + "time\ta\tb\n0\t1\t2\n0.1\tinf\t2\n"), {"test.sto:9", "'a'"});
   expectContains(errorOf("x\nendheader\ntime\ta\n0\t1\n0\t2\n0.1\t3\n"),
-                 {"test.sto:6", "not strictly increasing"});
+                 {"test.sto:5", "not strictly increasing"});
   expectContains(errorOf(head + "time\ta\tb\n0\t1\t2\n"),
                  {"wrong sample count", "declares 2", "has 1"});
   expectContains(errorOf(head + "time\ta\tb\tc\n0\t1\t2\t3\n"),
