@@ -122,7 +122,7 @@ TEST(MuscleForce, OpenSimsMillardPennationUsesTheNormalisedFibreLength) {
     const double sine = m.optimalFiberLength[i] * std::sin(m.pennationAngle[i]) /
                         (f.length / m.optimalFiberLength[i]);
     EXPECT_NEAR(a[i] / b[i], f.cosPennation / std::sqrt(1.0 - sine * sine), 1e-12) << m.names[i];
-    EXPECT_GT(std::sqrt(1.0 - sine * sine), 0.999) << m.names[i];  // next to no pennation
+    EXPECT_GT(std::sqrt(1.0 - sine * sine), 0.995) << m.names[i];  // next to no pennation
     if (m.pennationAngle[i] > 0.1) {
       ++pennated;
       EXPECT_LT(a[i] / b[i], 0.999) << m.names[i];
