@@ -197,9 +197,9 @@ struct BodyActuator {
   Type type = Type::Point;
   int segment = -1;   // body (Point) or bodyA (Torque); -1: ground (then it does no work)
   int segmentB = -1;  // Torque only: the body taking the opposite torque, -1 for ground
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();      // m
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();       // m
   Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  // unit vector
-  bool pointIsGlobal = false;    // OpenSim point_is_global
+  bool pointIsGlobal = false;                            // OpenSim point_is_global
   bool globalDirection = false;  // OpenSim force_is_global / torque_is_global
   double optimalForce = 1.0;     // N or N·m per unit control
   double minControl = -std::numeric_limits<double>::infinity();
