@@ -97,9 +97,11 @@ TEST(BodyActuators, PointAndTorqueColumnsByHandWithThePelvisUnrotated) {
   EXPECT_GT(std::abs(hip[m.coordinateIndex("hip_adduction_r")]), 0.5);
   const std::vector<int> hipCoordinates = bodyActuatorCoordinates(m, mx);
   EXPECT_EQ(hipCoordinates.size(), 9u);  // the pelvis's six and the hip's three
-  for (int j = 0; j < m.nu(); ++j)
-    if (std::find(hipCoordinates.begin(), hipCoordinates.end(), j) == hipCoordinates.end())
+  for (int j = 0; j < m.nu(); ++j) {
+    if (std::find(hipCoordinates.begin(), hipCoordinates.end(), j) == hipCoordinates.end()) {
       EXPECT_EQ(hip[j], 0.0) << m.coordinates()[j].name;
+    }
+  }
 }
 
 TEST(BodyActuators, ColumnsAreTheVirtualWorkOfTheirForcesAtAnyPose) {
