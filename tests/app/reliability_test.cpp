@@ -378,7 +378,7 @@ TEST(Reliability, SpikedSamplesAreRefusedOrFailTheirFrames) {
   // column (it used to make torques of 3e18 N·m and residuals of 3e7, every frame "Solved")
   spiked("2147483648");
   expectRefused(runCli({"solve", "arm2_6m", trial, "--out", test::freshDir("spike31")}),
-                {mot, "column 'elbow' at time 0.5 s", "beyond the plausible 1000 rad"});
+                {mot, "column 'elbow' at time 0.495 s", "beyond the plausible 1000 rad"});
 }
 
 TEST(Reliability, FramesBeyondTheResidualToleranceFail) {
