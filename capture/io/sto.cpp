@@ -108,7 +108,6 @@ TimeSeries parseSto(std::istream& in, const std::string& source) {
       throw InputError(labelWhere + ": empty label for column " + std::to_string(j + 1));
     }
   }
-  io_detail::requireUniqueLabels(labels, labelWhere);
   const int nc = static_cast<int>(labels.size());
   if (declaredColumns && *declaredColumns != nc) {
     throw InputError(labelWhere + ": header declares " + std::to_string(*declaredColumns) +

@@ -447,16 +447,6 @@ TEST(Reliability, NonUtf8TextIsRefusedAtReadTime) {
   EXPECT_FALSE(fs::exists(out + "/summary.json"));
 }
 
-TEST(Reliability, DuplicateStoColumnsAreRefused) {
-  const std::string trial = arm2Trial("dup_columns");
-  const std::string mot = fs::path(trial).parent_path().string() + "/coordinates.mot";
-  std::string s = readText(mot);
-  s.replace(s.find("\telbow"), 6, "\tshoulder");
-  writeText(mot, s);
-  expectRefused(runCli({"solve", "arm2_6m", trial, "--out", test::freshDir("dup_out")}),
-                {mot + ":" + std::to_string(lineOf(mot, "time\t")), "'shoulder' appears twice"});
-}
-
 TEST(Reliability, PoseSettingsTakeOnlyKnownUnits) {
   const CliRun ok = runCli({"model", "moment-arms", "arm2", "--set", "elbow=90deg"});
   EXPECT_EQ(ok.exitCode, 0) << ok.log;

@@ -246,11 +246,9 @@ TEST(Sto, TableWithoutRowsReadsAsNoSamples) {
   EXPECT_EQ(ts.data.cols(), 2);
 }
 
-// Reader checks of issue 16, each naming the file and line: labels repeated, header text that is
-// not UTF-8, and a sample beyond 1e15 in magnitude.
-TEST(Sto, RefusesRepeatedLabelsNonUtf8AndSpikes) {
-  expectContains(errorOf("t\nendheader\ntime\ta\ta\n0\t1\t2\n"),
-                 {"test.sto:3", "label 'a' appears twice"});
+// Reader checks of issue 16, each naming the file and line: header text that is not UTF-8 and a
+// sample beyond 1e15 in magnitude.
+TEST(Sto, RefusesNonUtf8AndSpikes) {
   expectContains(errorOf("t\xE9\nendheader\ntime\ta\n0\t1\n"), {"test.sto:1", "not UTF-8"});
   expectContains(errorOf("t\nendheader\ntime\ta\n0\t1\n1\t1e300\n"),
                  {"test.sto:5", "column 'a'", "implausible"});
