@@ -158,11 +158,11 @@ TEST(Reliability, AccelerometerAxesMustBeOneToThreeOfXyz) {
 
 TEST(Reliability, OptionValuesAreCheckedByTheParser) {
   const std::string out = test::freshDir("options");
-  for (const std::string& rate : {"1e300", "1e10", "1e15", "0", "-5"})
+  for (const char* rate : {"1e300", "1e10", "1e15", "0", "-5"})
     expectRefused(runCli({"experiment", "arm2", "--out", out, "--accel-rate", rate}),
                   {"--accel-rate"});
   for (const char* opt : {"--rtol", "--atol"})
-    for (const std::string& v : {"0", "-1", "nan", "inf"})
+    for (const char* v : {"0", "-1", "nan", "inf"})
       expectRefused(runCli({"reconstruct", "arm2", "demo", out, "--out", out, opt, v}), {opt});
   // NaN and infinity never become a default, for any number option of any command
   expectRefused(runCli({"solve", "arm2", "demo", "--out", out, "--lowpass", "nan"}),
@@ -231,8 +231,9 @@ TEST(Reliability, FigureScriptsRunWithoutAShell) {
     EXPECT_FALSE(fs::exists(pwned)) << "the folder name ran as a command";
     EXPECT_TRUE(fs::exists(out + "/ellipses.json")) << r.log;
     // figures, when matplotlib is there, land in the folder named exactly so
-    if (r.log.find("figures skipped") == std::string::npos)
+    if (r.log.find("figures skipped") == std::string::npos) {
       EXPECT_FALSE(fs::is_empty(out)) << r.log;
+    }
   }
 }
 
@@ -269,7 +270,9 @@ TEST(Reliability, AFailedWriteExitsOneNamingTheFileAndLeavesNoTruncatedFile) {
   for (const char* file : {"activations.sto", "forces.sto", "summary.json"}) {
     if (!fs::exists(out + "/" + file)) continue;
     EXPECT_GT(fs::file_size(out + "/" + file), 0u) << file;
-    if (std::string(file) != "summary.json") EXPECT_NO_THROW(readSto(out + "/" + file)) << file;
+    if (std::string(file) != "summary.json") {
+      EXPECT_NO_THROW(readSto(out + "/" + file)) << file;
+    }
   }
   for (const auto& e : fs::directory_iterator(out))
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos)

@@ -82,6 +82,18 @@ const std::map<std::string, Expected> kFiles = {
     {"c3d/std_walking2_grfs.sto", {101, 19, false}},
     {"c3d/std_cop_walking2_grfs.sto", {101, 19, false}},
     {"c3d/std_walking2_analog.sto", {11, 13, false}},
+    // OpenSim 4.3's MuscleAnalysis of arm26's motion (its wrapping)
+    {"arm26/opensim-4.3-muscle-analysis/arm26_MuscleAnalysis_FiberLength.sto", {121, 7, false}},
+    {"arm26/opensim-4.3-muscle-analysis/arm26_MuscleAnalysis_Length.sto", {121, 7, false}},
+    {"arm26/opensim-4.3-muscle-analysis/arm26_MuscleAnalysis_PennationAngle.sto", {121, 7, false}},
+    {"arm26/opensim-4.3-muscle-analysis/arm26_MuscleAnalysis_TendonLength.sto", {121, 7, false}},
+    // OpenSim's Gait2354 pipeline: its inputs, the committed results and OpenSim 4.3's
+    {"gait2354/subject01_walk1_ik.mot", {73, 24, true}},
+    {"gait2354/subject01_walk1_grf.mot", {1501, 19, true}},  // header values tab-padded
+    {"gait2354/reference/inverse_dynamics.sto", {73, 24, false}},
+    {"gait2354/opensim-4.3/inverse_dynamics.sto", {73, 24, false}},
+    {"gait2354/opensim-4.3/subject01_walk1_StaticOptimization_activation.sto", {73, 78, false}},
+    {"gait2354/opensim-4.3/subject01_walk1_StaticOptimization_force.sto", {73, 96, false}},
 };
 
 TEST(Sto, SharedDataFolderExists) {
