@@ -6,6 +6,7 @@
 #include "capture/io/sto.h"
 
 #include "tests/support/cli.h"
+#include "tests/support/sto_compare.h"
 
 #include <gtest/gtest.h>
 
@@ -28,29 +29,6 @@ constexpr double kResidualLevel = 0.05;    // N or N·m; measured 0.030 (FY)
 constexpr double kForceLevel = 7.0;        // N; measured 6.52 (med_gas_l, peak 2506 N)
 constexpr double kActivationLevel = 0.01;  // measured 0.0067
 
-/** Largest |ours − reference| per column both have, at matching times (1e-4 s). */
-double maxDifference(const std::string& ours, const std::string& reference,
-                     std::string* worstColumn = nullptr) {
-  const TimeSeries a = readSto(ours), b = readSto(reference);
-  double worst = 0.0;
-  int compared = 0;
-  for (int k = 0; k < a.numSamples(); ++k) {
-    int r = 0;
-    while (r < b.numSamples() && std::abs(b.time[r] - a.time[k]) > 1e-4) ++r;
-    if (r == b.numSamples()) continue;
-    for (int c = 0; c < a.numColumns(); ++c) {
-      const int cb = b.findColumn(a.labels[c]);
-      if (cb < 0) continue;
-      const double d = std::abs(a.data(k, c) - b.data(r, cb));
-      if (d > worst && worstColumn) *worstColumn = a.labels[c];
-      worst = std::max(worst, d);
-      ++compared;
-    }
-  }
-  EXPECT_GT(compared, 100) << ours;
-  return worst;
-}
-
 std::string text(const std::string& path) {
   std::ifstream in(path);
   std::stringstream s;
@@ -65,7 +43,7 @@ TEST(OpenSimGait2354, InverseDynamicsThroughThePipelinesSetup) {
             0);
   std::string column;
   const double worst =
-      maxDifference(d + "/torques.sto", kOpenSim + "inverse_dynamics.sto", &column);
+      test::maxStoDifference(d + "/torques.sto", kOpenSim + "inverse_dynamics.sto", &column);
   EXPECT_LT(worst, kIdLevel) << column;
 }
 
@@ -82,15 +60,15 @@ TEST(OpenSimGait2354, StaticOptimisationSolvesEveryFrameThroughTheResidualSet) {
   for (const char* name : {"FX", "FY", "FZ", "MX", "MY", "MZ"})
     EXPECT_GE(reserves.findColumn(name), 0) << name;
   // the residual forces are OpenSim's within what the ID leaves (FY carries the most)
-  EXPECT_LT(
-      maxDifference(d + "/reserves.sto", kOpenSim + "subject01_walk1_StaticOptimization_force.sto"),
-      kResidualLevel);
+  EXPECT_LT(test::maxStoDifference(d + "/reserves.sto",
+                                   kOpenSim + "subject01_walk1_StaticOptimization_force.sto"),
+            kResidualLevel);
   std::string column;
-  const double force = maxDifference(
+  const double force = test::maxStoDifference(
       d + "/forces.sto", kOpenSim + "subject01_walk1_StaticOptimization_force.sto", &column);
   EXPECT_LT(force, kForceLevel) << column;
-  EXPECT_LT(maxDifference(d + "/activations.sto",
-                          kOpenSim + "subject01_walk1_StaticOptimization_activation.sto"),
+  EXPECT_LT(test::maxStoDifference(d + "/activations.sto",
+                                   kOpenSim + "subject01_walk1_StaticOptimization_activation.sto"),
             kActivationLevel);
   // Thelen2003Muscle's minimum activation 0.01 bounds every activation, as OpenSim's do
   const TimeSeries a = readSto(d + "/activations.sto");

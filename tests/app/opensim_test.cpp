@@ -12,6 +12,7 @@
 #include "capture/io/sto.h"
 
 #include "tests/support/cli.h"
+#include "tests/support/sto_compare.h"
 
 #include <gtest/gtest.h>
 
@@ -30,32 +31,13 @@ const std::string kCore = kArm26 + "opensim-core-tests/";
 
 std::string outDir(const std::string& name) { return test::scratchPath("opensim_" + name); }
 
-/** Largest |ours − reference| over the columns both have, at matching times (1e-4 s). */
-double maxDifference(const std::string& ours, const std::string& reference) {
-  const TimeSeries a = readSto(ours), b = readSto(reference);
-  double worst = 0.0;
-  int compared = 0;
-  for (int k = 0; k < a.numSamples(); ++k) {
-    int r = 0;
-    while (r < b.numSamples() && std::abs(b.time[r] - a.time[k]) > 1e-4) ++r;
-    if (r == b.numSamples()) continue;
-    for (int c = 0; c < a.numColumns(); ++c) {
-      const int cb = b.findColumn(a.labels[c]);
-      if (cb < 0) continue;
-      worst = std::max(worst, std::abs(a.data(k, c) - b.data(r, cb)));
-      ++compared;
-    }
-  }
-  EXPECT_GT(compared, 100) << ours;
-  return worst;
-}
-
 TEST(OpenSimArm26, InverseDynamicsWithinTheTarget) {
   const std::string d = outDir("id");
   ASSERT_EQ(test::runSinew("id " + kCore + "arm26.osim " + kCore +
                            "arm26_InverseKinematics.mot --out " + d),
             0);
-  EXPECT_LT(maxDifference(d + "/torques.sto", kCore + "std_arm26_InverseDynamics.sto"), 0.01);
+  EXPECT_LT(test::maxStoDifference(d + "/torques.sto", kCore + "std_arm26_InverseDynamics.sto"),
+            0.01);
 }
 
 TEST(OpenSimArm26, InverseDynamicsFromTheToolSetup) {
@@ -64,7 +46,8 @@ TEST(OpenSimArm26, InverseDynamicsFromTheToolSetup) {
                            "arm26_Setup_InverseDynamics.xml --out " + d),
             0);
   // the tutorial reference differs from the opensim-core std by up to 0.03 N·m (its README)
-  EXPECT_LT(maxDifference(d + "/torques.sto", kTutorial + "arm26_InverseDynamics.sto"), 0.04);
+  EXPECT_LT(test::maxStoDifference(d + "/torques.sto", kTutorial + "arm26_InverseDynamics.sto"),
+            0.04);
 }
 
 /** The tutorial's files in a scratch folder with `<min_control>0</min_control>` stated in each
@@ -109,8 +92,8 @@ TEST_P(OpenSimSo, MatchesOpenSimAtTheMeasuredLevel) {
   const SoCase& c = GetParam();
   const std::string d = outDir(c.name);
   ASSERT_EQ(test::runSinew("solve " + c.args + " --no-progress --out " + d), 0);
-  EXPECT_LT(maxDifference(d + "/forces.sto", c.reference + "_force.sto"), c.forceLevel);
-  EXPECT_LT(maxDifference(d + "/activations.sto", c.reference + "_activation.sto"),
+  EXPECT_LT(test::maxStoDifference(d + "/forces.sto", c.reference + "_force.sto"), c.forceLevel);
+  EXPECT_LT(test::maxStoDifference(d + "/activations.sto", c.reference + "_activation.sto"),
             c.activationLevel);
 }
 
@@ -273,8 +256,8 @@ TEST(OpenSimMillard, MatchesTheReferenceWithTheCurveDefaultsItWasMadeWith) {
                            "/arm26_Setup_StaticOptimization.xml --no-progress --out " + d + "/out"),
             0);
   const std::string ref = kCore + "std_Millard2012EquilibriumMuscle_arm26_StaticOptimization";
-  EXPECT_LT(maxDifference(d + "/out/forces.sto", ref + "_force.sto"), 5.0);
-  EXPECT_LT(maxDifference(d + "/out/activations.sto", ref + "_activation.sto"), 0.04);
+  EXPECT_LT(test::maxStoDifference(d + "/out/forces.sto", ref + "_force.sto"), 5.0);
+  EXPECT_LT(test::maxStoDifference(d + "/out/activations.sto", ref + "_activation.sto"), 0.04);
 }
 
 // a .trc in place of the coordinates: inverse kinematics first (its marker fit in summary.json),
@@ -294,7 +277,7 @@ TEST(OpenSimArm26, MarkersInPlaceOfCoordinates) {
                 "solve " + kCore + "arm26.osim " + kTutorial +
                 "arm26_InverseKinematics.mot --formulation opensim --no-progress --out " + ref),
             0);
-  EXPECT_LT(maxDifference(d + "/activations.sto", ref + "/activations.sto"), 0.003);
+  EXPECT_LT(test::maxStoDifference(d + "/activations.sto", ref + "/activations.sto"), 0.003);
 }
 
 // --formulation opensim adds no reserves of its own (OpenSim's static optimisation has only the
