@@ -28,6 +28,7 @@ void registerCommands(CLI::App& app) {
   registerEmgCommands(app);
   registerCalibrateCommands(app);
   registerImpedanceCommands(app);
+  registerForceHoldingCommands(app);
   registerConvertCommands(app);
   registerOptimalControlCommands(app);
   registerServeCommands(app);

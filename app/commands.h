@@ -26,6 +26,7 @@ void registerIdCommands(CLI::App& app);
 void registerEmgCommands(CLI::App& app);
 void registerCalibrateCommands(CLI::App& app);
 void registerImpedanceCommands(CLI::App& app);
+void registerForceHoldingCommands(CLI::App& app);
 void registerConvertCommands(CLI::App& app);
 void registerOptimalControlCommands(CLI::App& app);
 void registerServeCommands(CLI::App& app);

@@ -189,21 +189,26 @@ Eigen::MatrixXd calcEndPointStiffness(const Model& model, const Workspace& ws,
   return K;
 }
 
-SolveResult solveTorqueFreeCoContraction(const Model& model, const Workspace& ws, double level,
-                                         MuscleModel muscleModel) {
+SolveResult solveCoContraction(const Model& model, const Workspace& ws, const Eigen::VectorXd& tau,
+                               double level, MuscleModel muscleModel) {
   if (!(level >= 0.0 && level <= 1.0))
     throw InputError("co-contraction level must be in [0, 1], got " + std::to_string(level));
   StaticOptimizationOptions o;
   o.muscleModel = muscleModel;
   o.reserves = false;
-  const StaticOptimizationProblem so(model, ws, Eigen::VectorXd::Zero(model.nu()), o);
-  // the SO rows with τ = 0 and the cost Σ (a_i − level)² in place of the effort
+  const StaticOptimizationProblem so(model, ws, tau, o);
+  // the SO rows with the given τ and the cost Σ (a_i − level)² in place of the effort
   BoxQp qp;
   so.calcBoxQp(qp);
   qp.d.head(model.nm()).setConstant(2.0);
   qp.g.head(model.nm()).setConstant(-2.0 * level);
   BoxQpSolver solver;
   return solver.solve(qp);
+}
+
+SolveResult solveTorqueFreeCoContraction(const Model& model, const Workspace& ws, double level,
+                                         MuscleModel muscleModel) {
+  return solveCoContraction(model, ws, Eigen::VectorXd::Zero(model.nu()), level, muscleModel);
 }
 
 // ---------------------------------------------------------------------------------------------

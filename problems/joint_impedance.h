@@ -100,11 +100,15 @@ Eigen::MatrixXd calcEndPointStiffness(const Model& model, const Workspace& ws,
                                       const Eigen::VectorXd& a);
 
 /** Activations (x, nm) as close as possible to `level` in every muscle (least squares, within
- * [0, 1]) whose muscle torques Rᵀ F vanish on every row of the static optimisation (no reserves):
- * a pure co-contraction that holds the pose with no external force, as when a subject holds a
- * manipulandum still. BoxQp result: Solved, or Infeasible when the passive tensions cannot be
- * balanced. Needs ws after calcKinematics + calcMuscleKinematics; throws InputError on a level
- * outside [0, 1]. */
+ * [0, 1]) whose muscle torques Rᵀ F equal tau (nu) on every row of the static optimisation (no
+ * reserves): the muscles hold tau with that much co-contraction; level 0 is the least effort
+ * Σ a² (the static optimisation's default). BoxQp result: Solved, or Infeasible when the muscles
+ * cannot make tau. Needs ws after calcKinematics + calcMuscleKinematics; throws InputError on a
+ * level outside [0, 1] or tau of the wrong size. */
+SolveResult solveCoContraction(const Model& model, const Workspace& ws, const Eigen::VectorXd& tau,
+                               double level, MuscleModel muscleModel);
+/** solveCoContraction with tau = 0: a pure co-contraction that holds the pose with no external
+ * force, as when a subject holds a manipulandum still. */
 SolveResult solveTorqueFreeCoContraction(const Model& model, const Workspace& ws, double level,
                                          MuscleModel muscleModel);
 

@@ -8,6 +8,8 @@ Run with Debian's /usr/bin/python3 (matplotlib). KIND:
   emg          DIR from `sinew emg`: processed EMG against predicted activation, one PNG per channel.
   optimal-control  DIR from `sinew optimal-control`: its activations against the static-optimisation
                ones on the same trial, one panel per muscle; DIR/activations.png.
+  force_holding  DIR from `sinew impedance-force-holding`: joint stiffness against joint torque,
+               sinew's conditions and fits beside the human regressions (HUMAN_STIFFNESS).
   scaling      DIR holding static_optimization_bench.json (scripts/bench): time per frame
                against the muscle count, log-log, with a linear reference; DIR/scaling.png.
   render       DIR holding render.json from `sinew model render`: front and side views of the
@@ -26,6 +28,16 @@ import matplotlib.pyplot as plt  # noqa: E402
 METHODS = [("differentiated_raw", "raw differentiation", "tab:blue", 0.6),
            ("differentiated_filtered", "filtered differentiation", "tab:green", 1.2),
            ("accelerometer", "accelerometer", "tab:red", 1.5)]
+
+# Measured joint stiffness of force-holding humans, R = c0 + c_s |τ_s| + c_e |τ_e| (N·m/rad, τ in
+# N·m), per joint: (c0, c_s, c_e). Read second-hand (other projects' copies of the papers' tables;
+# the papers were not seen): ../shared/data/human_stiffness/README.md.
+HUMAN_STIFFNESS = [
+    ("Gomi & Osu 1998 (J Neurosci 18:8965, Table 2)",
+     {"ss": (10.80, 3.18, 0.0), "ee": (8.67, 0.0, 6.18)}),
+    ("Franklin & Milner 2003 (Exp Brain Res 152:211, pooled)",
+     {"ss": (6.55, 3.03, 1.14), "ee": (10.24, 1.12, 3.11)}),
+]
 
 
 def read_sto(path):
@@ -228,6 +240,50 @@ def ellipses(out):
 
 
 
+def force_holding(out):
+    """Joint stiffness against joint torque (sinew impedance-force-holding): force_holding.json ->
+    force_holding.png, one panel per K_q entry, with the human lines where they exist."""
+    with open(os.path.join(out, "force_holding.json")) as f:
+        data = json.load(f)
+    names = {"ss": "R_ss (shoulder)", "ee": "R_ee (elbow)", "se": "R_se (cross)"}
+    entry = {"ss": (0, 0), "ee": (1, 1), "se": (0, 1)}
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.4))
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, key in zip(axes, ("ss", "ee", "se")):
+        r, c = entry[key]
+        top = 0.0
+        for n, lev in enumerate(data["levels"]):
+            fit = lev["fits"][key]
+            own = fit["own_torque"]
+            pts = [(abs(x["torque_Nm"][own]), x["Kq_Nm_per_rad"][r][c])
+                   for x in lev["conditions"] if x["status"] == "Solved"]
+            top = max(top, max(p[0] for p in pts))
+            col = colours[n % len(colours)]
+            label = "least effort" if lev["level"] == 0 else f"level {lev['level']}"
+            a, b = fit["own"]["coeff"]
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], ".", color=col, ms=4)
+            ax.plot([0, top], [a, a + b * top], "-", color=col, lw=1,
+                    label=f"sinew {label}: {a:.1f} + {b:.2f}|τ|")
+        for (study, lines), style in zip(HUMAN_STIFFNESS, ("k--", "k:")):
+            if key in lines:
+                c0, cs, ce = lines[key]
+                slope = cs if key == "ss" else ce
+                other = " (other τ = 0)" if cs and ce else ""
+                ax.plot([0, top], [c0, c0 + slope * top], style, lw=1.6,
+                        label=f"{study.split(' (')[0]}: {c0:g} + {slope:g}|τ|{other}")
+        ax.set_xlabel(f"|τ| of the {'shoulder' if key == 'ss' else 'elbow'} [N·m]")
+        ax.set_ylabel(f"{names[key]} [N·m/rad]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6.5)
+    fig.suptitle(f"{data['model']} at shoulder, elbow = {data['pose_deg'][0]:g}, "
+                 f"{data['pose_deg'][1]:g} deg holding hand forces ({data['directions']} "
+                 f"directions x fractions {data['fractions']} of the MVC-like force), gamma "
+                 f"{data['short_range_gamma']}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "force_holding.png"), dpi=110)
+    plt.close(fig)
+
+
 def emg(out):
     """One PNG per EMG channel: processed EMG against the predicted activation (overlay.sto)."""
     summary = json.load(open(os.path.join(out, "summary.json")))
@@ -301,11 +357,12 @@ def scaling(out):
 
 def main():
     if len(sys.argv) != 3 or sys.argv[1] not in ("experiment", "render", "reconstruct", "ellipses",
-                                                  "emg", "scaling", "optimal-control"):
+                                                  "emg", "scaling", "optimal-control",
+                                                  "force_holding"):
         sys.exit(__doc__)
     {"experiment": experiment, "render": render, "reconstruct": reconstruct,
      "ellipses": ellipses, "emg": emg, "scaling": scaling,
-     "optimal-control": optimal_control}[sys.argv[1]](sys.argv[2])
+     "optimal-control": optimal_control, "force_holding": force_holding}[sys.argv[1]](sys.argv[2])
 
 
 if __name__ == "__main__":
