@@ -337,8 +337,9 @@ def impedance(out):
         e = json.load(f)
     print("# Impedance: co-contraction, joint and hand stiffness\n")
     print("Regenerate with `scripts/reproduce-impedance` (runs `sinew impedance-ellipses "
-          "arm2_6m_horizontal` at co-contraction levels 0.1, 0.05 and 0.02, and `sinew impedance "
-          "wholebody demo` with doubled knee and ankle stiffness; this README by "
+          "arm2_6m_horizontal` at co-contraction levels 0.1, 0.05 and 0.02, `sinew "
+          "impedance-force-holding arm2_6m_horizontal` with `scripts/stiffness_sensitivity.py`, and "
+          "`sinew impedance wholebody demo` with doubled knee and ankle stiffness; this README by "
           "`scripts/tables.py impedance results/impedance`).\n")
     print(f"## Hand stiffness ellipses ({e['model']}, co-contraction level {e['activation']}, "
           f"short-range gamma {e['short_range_gamma']})\n")
@@ -425,6 +426,7 @@ def impedance(out):
     print("- **What is measured.** The 1985 stiffness is the steady force after a hand "
           "displacement of several millimetres, reflexes included; the short-range stiffness is "
           "the intrinsic response to small stretches.\n")
+    force_holding(os.path.join(out, "force_holding"))
     s_path = os.path.join(out, "wholebody_double", "summary.json")
     if os.path.exists(s_path):
         with open(s_path) as f:
@@ -440,6 +442,230 @@ def impedance(out):
         print(f"| {s['frames']} | {s['target_met_fraction']:.3f} | {s['max_torque_residual_Nm']:.2e} | "
               f"{s['max_internal_force_N']:.0f} | {s['time_per_frame_ms_median']:.2f} |")
         print()
+
+
+def force_holding(out):
+    """results/impedance README section: joint stiffness against joint torque while the hand holds
+    forces (sinew impedance-force-holding) beside Gomi & Osu 1998 and Franklin & Milner 2003, and
+    the parameter sensitivity (scripts/stiffness_sensitivity.py)."""
+    import math
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from plot import HUMAN_STIFFNESS
+    path = os.path.join(out, "force_holding.json")
+    if not os.path.exists(path):
+        return
+    with open(path) as f:
+        d = json.load(f)
+    levels = d["levels"]
+    base = levels[0]
+    assert base["level"] == 0, "the first level is least effort"
+    (go_name, go), (fm_name, fm) = HUMAN_STIFFNESS
+    conds = base["conditions"]
+    ts = [abs(c["torque_Nm"][0]) for c in conds]
+    te = [abs(c["torque_Nm"][1]) for c in conds]
+    up, down = d["max_torque_Nm"]["positive"], d["max_torque_Nm"]["negative"]
+    print("## Joint stiffness against joint torque while the hand holds a force\n")
+    print(f"`sinew impedance-force-holding {d['model']}` (output in `force_holding/`): shoulder, "
+          f"elbow = {d['pose_deg'][0]:g}, {d['pose_deg'][1]:g} deg (the reference pose, every fibre "
+          f"at its optimal length, no passive force), gravity along the joint axes as on a "
+          f"planar manipulandum. The hand (forearm end, 0.25 m from the elbow) holds no force and "
+          f"then {d['directions']} directions x {len(d['fractions'])} magnitudes, "
+          f"{', '.join(f'{100 * x:g}' for x in d['fractions'])} % of the largest force in that "
+          f"direction within the MVC-like torques (every muscle pulling a joint one way fully "
+          f"active: shoulder {up[0]:.1f} / {down[0]:.1f}, elbow {up[1]:.1f} / {down[1]:.1f} N·m), "
+          f"so the limiting joint is at that % of its MVC-like torque: |τ_s| up to {max(ts):.1f}, "
+          f"|τ_e| up to {max(te):.1f} N·m ({len(conds)} conditions per level). The muscles hold "
+          f"τ = Jᵀ F_h with the activations closest to the level (0: least effort Σ a²); K_q is "
+          f"the muscles' joint stiffness at γ = {d['short_range_gamma']}. sinew's regressions are "
+          f"least-squares fits of the studies' own forms over those conditions.\n")
+    print("![force holding](force_holding/force_holding.png)\n")
+    print(f"Human relations read second-hand (other projects' copies of the papers' tables; the "
+          f"papers themselves were not seen; `../shared/data/human_stiffness/README.md`): "
+          f"{go_name}, means of 4 subjects, force holding without co-contraction; {fm_name}, "
+          f"force holding up to 30 % MVC. Their hand positions and link lengths are not known "
+          f"here, so the posture is not theirs.\n")
+
+    def line(c):
+        return c[0], c[1], c[2]
+
+    def cell(coeff):
+        return " + ".join(f"{x:.2f}" for x in coeff)
+
+    print("Own-torque form, R_jj = a + b |τ_j| (Gomi & Osu's; R_se against |τ_e|):\n")
+    print("| source | R_ss: a, b | R² | R_ee: a, b | R² | R_se: a, b | R² |")
+    print("|---|---|---|---|---|---|---|")
+    print(f"| Gomi & Osu 1998 | {go['ss'][0]:.2f}, {go['ss'][1]:.2f} | | "
+          f"{go['ee'][0]:.2f}, {go['ee'][2]:.2f} | | not available | |")
+    for lev in levels:
+        f = lev["fits"]
+        name = "least effort" if lev["level"] == 0 else f"co-contraction {lev['level']:g}"
+        print(f"| sinew, {name} | " + " | ".join(
+            f"{f[k]['own']['coeff'][0]:.2f}, {f[k]['own']['coeff'][1]:.2f} | "
+            f"{f[k]['own']['r_squared']:.2f}" for k in ("ss", "ee", "se")) + " |")
+    print()
+    print("Both-torques form, R = a + b |τ_s| + c |τ_e| (Franklin & Milner's):\n")
+    print("| source | R_ss: a, b, c | R² | R_ee: a, b, c | R² | R_se: a, b, c | R² |")
+    print("|---|---|---|---|---|---|---|")
+    print(f"| Franklin & Milner 2003 | {', '.join(f'{x:.2f}' for x in fm['ss'])} | | "
+          f"{', '.join(f'{x:.2f}' for x in fm['ee'])} | | not available | |")
+    for lev in levels:
+        f = lev["fits"]
+        name = "least effort" if lev["level"] == 0 else f"co-contraction {lev['level']:g}"
+        print(f"| sinew, {name} | " + " | ".join(
+            f"{', '.join(f'{x:.2f}' for x in f[k]['both']['coeff'])} | "
+            f"{f[k]['both']['r_squared']:.2f}" for k in ("ss", "ee", "se")) + " |")
+    print()
+
+    # the differences, as numbers
+    bf = base["fits"]
+    b_ss, b_ee = bf["ss"]["own"]["coeff"][1], bf["ee"]["own"]["coeff"][1]
+    fb_ss, fc_ee = bf["ss"]["both"]["coeff"][1], bf["ee"]["both"]["coeff"][2]
+    k0 = [(lev["level"], lev["conditions"][0]["Kq_Nm_per_rad"]) for lev in levels]
+
+    def level_for(target, e):
+        """The co-contraction level whose unloaded K_ee (e = 1) or K_ss (0) is target, by linear
+        interpolation between the levels run."""
+        pts = [(lv, K[e][e]) for lv, K in k0]
+        for (l0, v0), (l1, v1) in zip(pts, pts[1:]):
+            if v0 <= target <= v1:
+                return l0 + (l1 - l0) * (target - v0) / (v1 - v0)
+        return float("nan")
+
+    worse = sum(1 for lev in levels[1:] for c, c0 in zip(lev["conditions"], conds)
+                for e in range(2) if c["Kq_Nm_per_rad"][e][e] < c0["Kq_Nm_per_rad"][e][e])
+    total = 2 * len(conds) * (len(levels) - 1)
+    print("What the numbers say:\n")
+    print(f"- **Slopes.** Least effort, own-torque form: shoulder {b_ss:.2f} against Gomi & Osu's "
+          f"{go['ss'][1]:.2f} ({b_ss / go['ss'][1]:.2f} times), elbow {b_ee:.2f} against "
+          f"{go['ee'][2]:.2f} ({b_ee / go['ee'][2]:.2f} times). Both-torques form: shoulder "
+          f"{fb_ss:.2f} against Franklin & Milner's {fm['ss'][1]:.2f} "
+          f"({fb_ss / fm['ss'][1]:.2f} times), elbow {fc_ee:.2f} against {fm['ee'][2]:.2f} "
+          f"({fc_ee / fm['ee'][2]:.2f} times); cross-joint slopes (R_ss on |τ_e|, R_ee on |τ_s|) "
+          f"{bf['ss']['both']['coeff'][2]:.2f} and {bf['ee']['both']['coeff'][1]:.2f} against "
+          f"{fm['ss'][2]:.2f} and {fm['ee'][1]:.2f}. The shoulder-to-elbow slope ratio is "
+          f"{b_ss / b_ee:.2f} in sinew, {go['ss'][1] / go['ee'][2]:.2f} for Gomi & Osu and "
+          f"{fm['ss'][1] / fm['ee'][2]:.2f} for Franklin & Milner: no factor common to all "
+          f"muscles (γ) makes sinew match either study at both joints.")
+    print(f"- **Intercepts.** At least effort sinew's K_q is exactly proportional to the force "
+          f"along each direction (the unloaded arm has no activation and K_q = 0), so the "
+          f"intercepts of its fits ({bf['ss']['own']['coeff'][0]:.1f} and "
+          f"{bf['ee']['own']['coeff'][0]:.1f} N·m/rad) and R² below 1 come from the direction "
+          f"dependence: an elbow torque recruits the bi-articular muscles, whose shoulder moment "
+          f"arms the single-joint shoulder muscles then cancel, so R_ss rises with |τ_e| at "
+          f"|τ_s| near 0. The humans' intercepts ({go['ss'][0]:.1f} / {go['ee'][0]:.1f} and "
+          f"{fm['ss'][0]:.1f} / {fm['ee'][0]:.1f} N·m/rad) are what the unloaded sinew arm has at "
+          f"a co-contraction level of {level_for(go['ss'][0], 0):.4f} / "
+          f"{level_for(go['ee'][0], 1):.4f} and {level_for(fm['ss'][0], 0):.4f} / "
+          f"{level_for(fm['ee'][0], 1):.4f} (shoulder / elbow; linear between the levels run, "
+          f"unloaded K_ss, K_ee = " + ", ".join(
+              f"{K[0][0]:.1f}, {K[1][1]:.1f} at {lv:g}" for lv, K in k0) + ").")
+    print(f"- **Co-contraction** raises the unloaded stiffness and flattens the slopes (the "
+          f"activations closest to a level share the torque differently from least effort): in "
+          f"{worse} of {total} loaded joint-condition pairs the co-contracted K_jj is below the "
+          f"least-effort one.\n")
+
+    spath = os.path.join(out, "sensitivity.json")
+    if not os.path.exists(spath):
+        return
+    with open(spath) as f:
+        sens = json.load(f)
+    v0 = sens["variants"][0]
+
+    def slopes(v):
+        f = v["fits"]
+        return (f["ss"]["own"]["coeff"][1], f["ee"]["own"]["coeff"][1],
+                f["ss"]["both"]["coeff"][1], f["ee"]["both"]["coeff"][2])
+
+    s0 = slopes(v0)
+    targets = (go["ss"][1], go["ee"][2], fm["ss"][1], fm["ee"][2])
+    print("### Which parameter sets the slope: sensitivity at least effort\n")
+    print("`scripts/stiffness_sensitivity.py` reruns the least-effort sweep on variants of the "
+          "model, one change each (geometry variants scale the path points on both sides of the "
+          "joint about its centre, which scales that joint's moment arm of every muscle crossing "
+          "it exactly; the measured moment arms are in the table). Slopes in N·m/rad per N·m; "
+          "'x base' is the ratio to the base model.\n")
+    print("| variant | r_s, r_e of the mono-articular flexors [cm] | R_ss slope (own) | x base | "
+          "R_ee slope (own) | x base | R_ss intercept (own) | R_ss b (both) | R_ee c (both) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for v in sens["variants"]:
+        s_ = slopes(v)
+        r = v["muscles"]
+        print(f"| {v['name']} | {100 * r[0]['moment_arms_m'][0]:.2f}, "
+              f"{100 * r[2]['moment_arms_m'][1]:.2f} | {s_[0]:.2f} | {s_[0] / s0[0]:.2f} | "
+              f"{s_[1]:.2f} | {s_[1] / s0[1]:.2f} | {v['fits']['ss']['own']['coeff'][0]:.1f} | "
+              f"{s_[2]:.2f} | {s_[3]:.2f} |")
+    print()
+    # elasticity d ln(slope) / d ln(parameter) per parameter, and the factor that would match
+    params = []
+    for v in sens["variants"][1:]:
+        if v["parameter"] not in params:
+            params.append(v["parameter"])
+    print("Elasticity e = d ln(slope) / d ln(parameter) (mean over the two factors run) and the "
+          "factor on the parameter that would bring each slope to the human value, "
+          "(target / base)^(1/e), a log-linear extrapolation from factors 0.5-2 (0.75-1.25 for "
+          "moment arms), where |e| >= 0.25 (else '-'):\n")
+    print("| parameter | e, R_ss | e, R_ee | factor for Gomi & Osu R_ss "
+          f"({targets[0]}) | for Gomi & Osu R_ee ({targets[1]}) | for Franklin & Milner R_ss b "
+          f"({targets[2]}) | for Franklin & Milner R_ee c ({targets[3]}) |")
+    print("|---|---|---|---|---|---|---|")
+    needed = {}
+    for p in params:
+        vs = [v for v in sens["variants"] if v["parameter"] == p]
+        el = [sum(math.log(slopes(v)[k] / s0[k]) / math.log(v["factor"]) for v in vs) / len(vs)
+              for k in range(4)]
+        fac = []
+        for k in range(4):
+            fac.append(math.exp(math.log(targets[k] / s0[k]) / el[k]) if abs(el[k]) >= 0.25
+                       else None)
+        needed[p] = (el, fac)
+        print(f"| {p} | {el[0]:+.2f} | {el[1]:+.2f} | " + " | ".join(
+            f"{x:.2f}" if x is not None else "-" for x in fac) + " |")
+    print()
+    el_g, fac_g = needed["gamma"]
+    el_s, fac_s = needed["l_opt (shoulder muscles)"]
+    el_m, fac_m = needed["shoulder moment arms"]
+    lopt = [m["optimal_fiber_length_m"] for m in v0["muscles"]]
+    print("So, against each study:\n")
+    print(f"- **Gomi & Osu 1998.** The elbow already matches ({s0[1]:.2f} vs {targets[1]:.2f}, "
+          f"{100 * (s0[1] / targets[1] - 1):+.0f} %); the shoulder slope is {s0[0] / targets[0]:.2f} "
+          f"times theirs. γ (e = {el_g[0]:+.2f} / {el_g[1]:+.2f}) cannot fix one without the "
+          f"other: γ x {fac_g[0]:.2f} matches the shoulder and leaves the elbow at "
+          f"{s0[1] * fac_g[0] ** el_g[1]:.2f}. What explains the difference is at the shoulder: "
+          f"the single-joint shoulder muscles' stiffness per force γ / l_opt (their l_opt x "
+          f"{fac_s[0]:.2f}, {100 * lopt[0]:.1f} -> {100 * lopt[0] * fac_s[0]:.0f} cm, e = "
+          f"{el_s[0]:+.2f} on R_ss, {el_s[1]:+.2f} on R_ee), or the shoulder moment arms (x "
+          f"{fac_m[0]:.2f}, {100 * v0['muscles'][0]['moment_arms_m'][0]:.1f} -> "
+          f"{100 * v0['muscles'][0]['moment_arms_m'][0] * fac_m[0]:.1f} cm, e = {el_m[0]:+.2f} "
+          f"on R_ss, {el_m[1]:+.2f} on R_ee).")
+    # Franklin & Milner: γ to match the elbow, then the shoulder muscles' l_opt for the rest
+    g_fm = fac_g[3]
+    ss_at = s0[2] * g_fm ** el_g[2]
+    lopt_fm = math.exp(math.log(targets[2] / ss_at) / el_s[0])
+    bi = next(v for v in sens["variants"] if v["parameter"] == "bi-articular F_max"
+              and v["factor"] < 1)
+    print(f"- **Franklin & Milner 2003.** Both own-joint slopes are high, by "
+          f"{s0[2] / targets[2]:.2f} (shoulder) and {s0[3] / targets[3]:.2f} (elbow). A common "
+          f"γ x {fac_g[2]:.2f} (γ = {v0['gamma'] * fac_g[2]:.1f} instead of {v0['gamma']:g}, or "
+          f"every l_opt x {1 / fac_g[2]:.2f}) gives R_ss b = {targets[2]:.2f} but R_ee c = "
+          f"{s0[3] * fac_g[2] ** el_g[3]:.2f} (theirs {targets[3]:.2f}); γ x {g_fm:.2f} matches "
+          f"the elbow and leaves the shoulder at {ss_at:.2f}, which the shoulder muscles' l_opt x "
+          f"{lopt_fm:.2f} brings to {targets[2]:.2f}.")
+    print(f"- **Both studies** therefore put sinew's excess at the shoulder relative to the elbow: "
+          f"the shoulder-to-elbow slope ratio must fall by {s0[0] / s0[1] / (targets[0] / targets[1]):.2f} "
+          f"(Gomi & Osu) or {s0[2] / s0[3] / (targets[2] / targets[3]):.2f} (Franklin & Milner), "
+          f"and of the parameters varied only the shoulder muscles' γ / l_opt (e = {el_s[0]:+.2f}) "
+          f"and the shoulder moment arms (e = {el_m[0]:+.2f}) change R_ss without changing R_ee "
+          f"(|e| <= {max(abs(el_s[1]), abs(el_m[1])):.2f} on R_ee); γ, common to all muscles, sets "
+          f"the overall level (e = {el_g[0]:+.2f} / {el_g[1]:+.2f}). The model's shoulder flexor "
+          f"and extensor have l_opt {100 * lopt[0]:.1f} and {100 * lopt[1]:.1f} cm (the anterior "
+          f"deltoid's, and one rounded value for the lumped posterior deltoid, latissimus dorsi "
+          f"and teres major, arm2_6m.yaml) and the mono-articular moment arms of Selen et al. "
+          f"2009 (5.36 cm); which of the two is off in the real arm these data cannot tell.")
+    print(f"- The bi-articular muscles' share sets the R_ss intercept: their F_max x "
+          f"{bi['factor']:g} takes it from {v0['fits']['ss']['own']['coeff'][0]:.1f} to "
+          f"{bi['fits']['ss']['own']['coeff'][0]:.1f} N·m/rad (and the R_ss slope to "
+          f"{slopes(bi)[0]:.2f}). The series tendon, rigid in sinew, is not varied here (it would "
+          f"lower every k_i in series, most where the tendon is long).\n")
 
 
 def optimal_control(out):
