@@ -36,7 +36,8 @@ struct ForceHoldingCondition {
 };
 
 /** The muscle torque that holds the pose with the point exerting handForce (nu): inverse dynamics
- * at rest with the environment's reaction −handForce at the point. Needs calcKinematics. */
+ * at rest (q̈ = 0; ws after calcKinematics at q̇ = 0, or its velocity terms are included) with
+ * the environment's reaction −handForce at the point. */
 Eigen::VectorXd calcForceHoldingTorque(const Model& model, const Workspace& ws,
                                        const EndPoint& point, const Eigen::Vector3d& handForce);
 
