@@ -31,7 +31,13 @@ foreach(dir ${test_dirs})
   sinew_sundials_first(${name})
   target_compile_definitions(${name} PRIVATE
     SINEW_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SINEW_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+  # labels: `unit` for the libraries, `cli` for the command's tests; `slow` below (scripts/test --quick)
+  set(label unit)
+  if(rel STREQUAL "app")
+    set(label cli)
+  endif()
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS ${label})
   if(rel STREQUAL "app")
     add_dependencies(${name} sinew)
   endif()
@@ -46,6 +52,16 @@ endif()
 # Chromium through puppeteer-core (web/test/; needs `npm ci` in web/, which scripts/setup runs)
 foreach(t server browser)
   add_test(NAME viewer_${t} COMMAND node --test ${CMAKE_SOURCE_DIR}/web/test/${t}.test.mjs)
-  set_tests_properties(viewer_${t} PROPERTIES TIMEOUT 300 ENVIRONMENT
+  set_tests_properties(viewer_${t} PROPERTIES TIMEOUT 300 LABELS slow ENVIRONMENT
     "SINEW=$<TARGET_FILE:sinew>;SINEW_SCREENSHOTS=${CMAKE_BINARY_DIR}/viewer-screenshots")
 endforeach()
+
+# model/simbody_guard.h must stop a Simbody-facing file compiled with -DNDEBUG (the layout trap in
+# the README): a probe compiled with the flag must fail with the guard's own message (the normal
+# build is the proof that it compiles without)
+add_test(NAME SimbodyGuard.RefusesNdebug
+  COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only -Wfatal-errors -DNDEBUG
+    -I${CMAKE_SOURCE_DIR} -isystem ${Simbody_INCLUDE_DIR}
+    ${CMAKE_CURRENT_SOURCE_DIR}/model/simbody_guard_probe.cpp)
+set_tests_properties(SimbodyGuard.RefusesNdebug PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "Simbody-facing code must be compiled without NDEBUG")

@@ -1,7 +1,8 @@
 // simbody_layout_test.cpp: guards the NDEBUG trap. Debian's Simbody is built without NDEBUG and its
 // State layout depends on it; a mismatch crashes in realizeTopology or corrupts State contents.
 // This test builds a model, copies States and realizes every stage, checking values survive the
-// round trip through the library's own accessors.
+// round trip through the library's own accessors. That the guard header refuses -DNDEBUG at
+// compile time is CTest's SimbodyGuard.RefusesNdebug (tests/CMakeLists.txt).
 #include "model/kinematics.h"
 #include "model/simbody_guard.h"
 #include "tests/support/test_models.h"
@@ -10,13 +11,6 @@
 
 namespace sinew {
 namespace {
-
-TEST(SimbodyLayout, CompiledWithoutNdebug) {
-#ifdef NDEBUG
-  FAIL() << "tests are compiled with NDEBUG; Simbody-facing code must not be";
-#endif
-  SUCCEED();
-}
 
 TEST(SimbodyLayout, StateRoundTripsThroughTheLibrary) {
   const auto model = test::makeModel(test::kChain3d);
