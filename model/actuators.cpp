@@ -1,11 +1,15 @@
 // actuators.cpp: body actuators as loads, and their generalised-force columns through Jᵀ.
 #include "model/actuators.h"
 
+#include "model/errors.h"
+#include "model/path_force.h"
+
 #include <algorithm>
 
 namespace sinew {
 
 std::vector<ExternalLoad> bodyActuatorLoads(const BodyActuator& a) {
+  SINEW_ASSERT(a.type != BodyActuator::Type::Path);  // its loads depend on the pose
   std::vector<ExternalLoad> loads;
   if (a.segment < 0) return loads;  // on ground: no work
   ExternalLoad l;
@@ -34,6 +38,9 @@ std::vector<ExternalLoad> bodyActuatorLoads(const BodyActuator& a) {
 
 Eigen::VectorXd calcBodyActuatorColumn(const Model& model, const Workspace& ws,
                                        const BodyActuator& a) {
+  if (a.type == BodyActuator::Type::Path)
+    return a.optimalForce *
+           calcPathGeometry(model, ws, a.path, "PathActuator '" + a.name + "'").column;
   return calcLoadGeneralizedForces(model, ws, bodyActuatorLoads(a));
 }
 
@@ -41,7 +48,16 @@ std::vector<int> bodyActuatorCoordinates(const Model& model, const BodyActuator&
   std::vector<int> jointOf(model.segments().size(), -1);
   for (size_t k = 0; k < model.joints().size(); ++k) jointOf[model.joints()[k].child] = int(k);
   std::vector<int> out;
-  for (int s : {a.segment, a.type == BodyActuator::Type::Torque ? a.segmentB : -1}) {
+  std::vector<int> bodies = {a.segment, a.type == BodyActuator::Type::Torque ? a.segmentB : -1};
+  if (a.type == BodyActuator::Type::Path) {
+    bodies.clear();
+    for (const PathPoint& p : a.path) {
+      bodies.push_back(p.segment);
+      for (int c : p.movingCoordinate)
+        if (c >= 0) out.push_back(c);
+    }
+  }
+  for (int s : bodies) {
     for (int b = s; b >= 0;) {
       const int j = jointOf[b];
       if (j < 0) break;

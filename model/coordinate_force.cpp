@@ -1,6 +1,11 @@
 // coordinate_force.cpp: see coordinate_force.h for the formulas.
 #include "model/coordinate_force.h"
 
+#include "model/expression.h"
+
+#include <algorithm>
+#include <cmath>
+
 namespace sinew {
 
 namespace {
@@ -19,6 +24,16 @@ Step smoothStep(double x) {
 }  // namespace
 
 CoordinateForceValue coordinateForce(const CoordinateForce& f, double q, double u) {
+  if (f.type == CoordinateForce::Type::Expression) {
+    // the expression's partial derivatives by central differences (they only shape the
+    // integrator's Newton iteration; the force itself is exact)
+    const Expression& e = *f.expression;
+    auto at = [&](double qq, double uu) { return e.value({qq, uu}); };
+    const double hq = std::cbrt(2.2e-16) * std::max(1.0, std::abs(q));
+    const double hu = std::cbrt(2.2e-16) * std::max(1.0, std::abs(u));
+    return {at(q, u), (at(q + hq, u) - at(q - hq, u)) / (2 * hq),
+            (at(q, u + hu) - at(q, u - hu)) / (2 * hu)};
+  }
   if (f.type == CoordinateForce::Type::Spring)
     return {-f.stiffness * (q - f.restLength) - f.viscosity * u, -f.stiffness, -f.viscosity};
   const Step up = smoothStep((q - f.upperLimit) / f.transition);

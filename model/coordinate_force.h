@@ -8,6 +8,8 @@
 //     s_up = step((q − q_up)/Δ),  s_lo = step((q_lo − q)/Δ),  step(x) = x³(10 − 15x + 6x²) on [0,
 //     1] (Simbody's stepUp, the smooth step of SimTK::Function::Step), 0 below and 1 above; τ =
 //     −K_up s_up (q − q_up) + K_lo s_lo (q_lo − q) − c (s_up + s_lo) q̇.
+//   Expression (OpenSim ExpressionBasedCoordinateForce): τ = expression(q, qdot) (expression.h),
+//     its derivatives by central differences.
 #pragma once
 
 #include "model/model.h"

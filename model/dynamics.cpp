@@ -1,11 +1,12 @@
 // dynamics.cpp: Simbody's O(n) residual-force recursion with gravity, joint damping and springs,
-// passive coordinate forces (coordinate_force.h) and loads applied by hand, so no force subsystem
-// has to be realized.
+// passive coordinate forces (coordinate_force.h), ligaments (path_force.h) and loads applied by
+// hand, so no force subsystem has to be realized.
 #include "model/dynamics.h"
 
 #include "model/coordinate_force.h"
 #include "model/coupling.h"
 #include "model/errors.h"
+#include "model/path_force.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
@@ -67,6 +68,9 @@ void addLoads(const Model& model, const Workspace& ws, const std::vector<Externa
 /** Applied body forces (gravity, external loads) and mobility forces (damping, extra). */
 void appliedForces(const Model& model, const Workspace& ws, const std::vector<ExternalLoad>& loads,
                    SimTK::Vector_<SimTK::SpatialVec>& bodyForces, SimTK::Vector& mobilityForces) {
+  // ligaments first: their Jᵀ f goes through the same scratch body forces
+  const Eigen::VectorXd ligaments =
+      model.ligaments().empty() ? Eigen::VectorXd() : calcLigamentGeneralizedForces(model, ws);
   const SimTK::SimbodyMatterSubsystem& matter = model.matter();
   bodyForces.resize(matter.getNumBodies());
   bodyForces.setToZero();
@@ -93,6 +97,7 @@ void appliedForces(const Model& model, const Workspace& ws, const std::vector<Ex
     const int j = f.coordinate;
     mobility[j] += coordinateForce(f, ws.q[j], ws.u[j]).force;
   }
+  for (Eigen::Index j = 0; j < ligaments.size(); ++j) mobility[j] += ligaments[j];
 }
 
 }  // namespace

@@ -297,11 +297,18 @@ void validateDescription(const ModelDescription& d) {
   const int nq = static_cast<int>(d.coordinates.size());
   for (const CoordinateForce& f : d.coordinateForces) {
     const bool spring = f.type == CoordinateForce::Type::Spring;
+    const bool expression = f.type == CoordinateForce::Type::Expression;
     const std::string what = at(f.where) +
-                             (spring ? "SpringGeneralizedForce '" : "CoordinateLimitForce '") +
+                             (spring       ? "SpringGeneralizedForce '"
+                              : expression ? "ExpressionBasedCoordinateForce '"
+                                           : "CoordinateLimitForce '") +
                              f.name + "': ";
     if (f.coordinate < 0 || f.coordinate >= nq)
       throw InputError(what + "refers to a coordinate that does not exist");
+    if (expression) {
+      if (!f.expression) throw InputError(what + "has no expression");
+      continue;
+    }
     for (double v : {f.stiffness, f.restLength, f.viscosity, f.upperStiffness, f.upperLimit,
                      f.lowerStiffness, f.lowerLimit, f.damping, f.transition})
       if (!std::isfinite(v)) throw InputError(what + "its parameters must be finite");
@@ -313,6 +320,33 @@ void validateDescription(const ModelDescription& d) {
     if (!spring && !(f.lowerLimit <= f.upperLimit))
       throw InputError(what + "lower_limit is above upper_limit");
   }
+  const int ns = static_cast<int>(d.segments.size());
+  // the paths of ligaments and path actuators: points on existing segments, within reach
+  auto validatePath = [&](const std::vector<PathPoint>& path, const std::string& what) {
+    if (path.size() < 2) throw InputError(what + "a path needs at least 2 points");
+    for (const PathPoint& p : path) {
+      if (p.segment < 0 || p.segment >= ns)
+        throw InputError(what + "a path point is on a segment that does not exist");
+      requireAtMost(p.position.lpNorm<Eigen::Infinity>(), kMaxDistance, what + "path point", "m");
+      for (int k = 0; k < 3; ++k)
+        if (p.movingCoordinate[k] >= nq || (p.movingCoordinate[k] >= 0 && !p.movingFunction[k]))
+          throw InputError(what + "a moving path point has no coordinate or function");
+      if (p.conditionCoordinate >= nq)
+        throw InputError(what + "a conditional path point's coordinate does not exist");
+    }
+  };
+  for (const Ligament& l : d.ligaments) {
+    const std::string what = at(l.where) + "Ligament '" + l.name + "': ";
+    validatePath(l.path, what);
+    if (!(l.restingLength > 0.0) || !std::isfinite(l.restingLength))
+      throw InputError(what + "resting_length must be > 0");
+    if (!(l.pcsaForce >= 0.0) || !std::isfinite(l.pcsaForce))
+      throw InputError(what + "pcsa_force must be >= 0");
+    if (!l.forceLength) throw InputError(what + "has no force_length_curve");
+  }
+  for (const BodyActuator& a : d.bodyActuators)
+    if (a.type == BodyActuator::Type::Path)
+      validatePath(a.path, at(a.where) + "PathActuator '" + a.name + "': ");
   // couplings: one per dependent coordinate, independent coordinates free (no chains)
   std::vector<int> dependentOf(d.coordinates.size(), -1);
   for (size_t k = 0; k < d.couplings.size(); ++k) {
@@ -496,10 +530,15 @@ Model::Model(ModelDescription description) : m_desc(std::move(description)) {
       throw InputError(m_desc.file + ": " + what + " refers to a coordinate that does not exist");
     c = newIndex[c];
   };
-  for (PathPoint& p : m_desc.muscles.points) {
-    renumber(p.conditionCoordinate, "a conditional path point");
-    for (int& c : p.movingCoordinate) renumber(c, "a moving path point");
-  }
+  auto renumberPath = [&](std::vector<PathPoint>& points) {
+    for (PathPoint& p : points) {
+      renumber(p.conditionCoordinate, "a conditional path point");
+      for (int& c : p.movingCoordinate) renumber(c, "a moving path point");
+    }
+  };
+  renumberPath(m_desc.muscles.points);
+  for (Ligament& l : m_desc.ligaments) renumberPath(l.path);
+  for (BodyActuator& a : m_desc.bodyActuators) renumberPath(a.path);
   for (CoordinateActuator& a : m_desc.actuators)
     renumber(a.coordinate, "actuator '" + a.name + "'");
   for (CoordinateForce& f : m_desc.coordinateForces)

@@ -25,7 +25,8 @@ class MobilizedBody;
 
 namespace sinew {
 
-class Function;  // model/functions.h
+class Function;    // model/functions.h
+class Expression;  // model/expression.h
 
 /** A rigid transform: position and rotation of frame B in frame A (X_AB). */
 struct Transform {
@@ -190,9 +191,11 @@ struct CoordinateActuator {
  * re-expresses it), the direction in the segment frame unless globalDirection.
  * Torque: torque optimalForce·c·direction on `segment` (OpenSim's bodyA) and its opposite on
  * segmentB (-1: ground, which takes it without moving); the axis is in ground if globalDirection,
- * else in the frame of `segment`. */
+ * else in the frame of `segment`.
+ * Path (OpenSim PathActuator): tension optimalForce·c along `path` (model/path_force.h), so its
+ * column is the path's moment arms −∂l/∂q times optimalForce, a muscle without dynamics. */
 struct BodyActuator {
-  enum class Type { Point, Torque };
+  enum class Type { Point, Torque, Path };
   std::string name;
   Type type = Type::Point;
   int segment = -1;   // body (Point) or bodyA (Torque); -1: ground (then it does no work)
@@ -204,14 +207,28 @@ struct BodyActuator {
   double optimalForce = 1.0;     // N or N·m per unit control
   double minControl = -std::numeric_limits<double>::infinity();
   double maxControl = std::numeric_limits<double>::infinity();
+  std::vector<PathPoint> path;  // Path only: origin, via points, insertion (no wrapping)
   SourceLocation where;
 };
 
-/** A passive generalised force on one coordinate (OpenSim SpringGeneralizedForce and
- * CoordinateLimitForce), in SI units (rad or m; the .osim reader converts a limit force's degrees).
- * Evaluated by coordinateForce (model/coordinate_force.h), which states the formulas. */
+/** A passive path force (OpenSim Ligament): tension pcsaForce·forceLength(l / restingLength)
+ * while the path is longer than restingLength, 0 otherwise, applied along the path in inverse
+ * and forward dynamics like the passive coordinate forces (model/path_force.h). */
+struct Ligament {
+  std::string name;
+  std::vector<PathPoint> path;  // no wrapping
+  double restingLength = 0.0;   // m
+  double pcsaForce = 0.0;       // N
+  std::shared_ptr<const Function> forceLength;  // normalised length -> tension / pcsaForce
+  SourceLocation where;
+};
+
+/** A passive generalised force on one coordinate (OpenSim SpringGeneralizedForce,
+ * CoordinateLimitForce and ExpressionBasedCoordinateForce), in SI units (rad or m; the .osim
+ * reader converts a limit force's degrees). Evaluated by coordinateForce
+ * (model/coordinate_force.h), which states the formulas. */
 struct CoordinateForce {
-  enum class Type { Spring, Limit };
+  enum class Type { Spring, Limit, Expression };
   std::string name;
   Type type = Type::Spring;
   int coordinate = -1;
@@ -220,6 +237,8 @@ struct CoordinateForce {
   // Limit: stiffness and damping phased in over `transition` beyond each limit
   double upperStiffness = 0.0, upperLimit = 0.0, lowerStiffness = 0.0, lowerLimit = 0.0;
   double damping = 0.0, transition = 0.0;
+  // Expression: τ = expression(q, qdot)
+  std::shared_ptr<const Expression> expression;
   SourceLocation where;
 };
 
@@ -253,6 +272,7 @@ struct ModelDescription {
   std::vector<CoordinateActuator> actuators;
   std::vector<BodyActuator> bodyActuators;
   std::vector<CoordinateForce> coordinateForces;  // passive, applied with the joint springs
+  std::vector<Ligament> ligaments;                // passive, applied with them
   std::vector<CoordinateCoupling> couplings;
   std::vector<std::string> warnings;  // what the reader could not represent (e.g. .osim import)
   std::string file;                   // where it was read from, for messages
@@ -279,6 +299,7 @@ class Model {
   const std::vector<CoordinateActuator>& actuators() const { return m_desc.actuators; }
   const std::vector<BodyActuator>& bodyActuators() const { return m_desc.bodyActuators; }
   const std::vector<CoordinateForce>& coordinateForces() const { return m_desc.coordinateForces; }
+  const std::vector<Ligament>& ligaments() const { return m_desc.ligaments; }
   const Eigen::Vector3d& gravity() const { return m_desc.gravity; }
   const std::vector<CoordinateCoupling>& couplings() const { return m_desc.couplings; }
   /** Index into couplings() of the coupling that makes coordinate j dependent, or -1. */

@@ -8,6 +8,7 @@
 
 #include "model/errors.h"
 #include "model/functions.h"
+#include "model/path_force.h"
 
 #include <Eigen/Geometry>
 
@@ -230,11 +231,8 @@ void calcMuscleKinematics(const Model& model, Workspace& ws) {
   // point positions: moving points follow their coordinates
   for (size_t p = 0; p < m.points.size(); ++p) {
     const PathPoint& pp = m.points[p];
-    Eigen::Vector3d local = pp.position;
-    for (int k = 0; k < 3; ++k)
-      if (pp.movingCoordinate[k] >= 0)
-        local[k] = pp.movingFunction[k]->value(ws.q[pp.movingCoordinate[k]]);
-    ws.pointPositions.col(p) = ws.R_GB[pp.segment] * local + ws.p_GB[pp.segment];
+    ws.pointPositions.col(p) =
+        ws.R_GB[pp.segment] * pathPointLocation(model, pp, ws.q) + ws.p_GB[pp.segment];
   }
   ws.pointForces.setZero();
   static thread_local std::vector<Node> nodes;  // reused: no allocation per call
@@ -357,8 +355,7 @@ void calcMuscleKinematics(const Model& model, Workspace& ws) {
           const PathPoint& pp = m.points[n.point];
           for (int k = 0; k < 3; ++k) {
             if (pp.movingCoordinate[k] != j) continue;
-            own +=
-                n.f.dot(ws.R_GB[pp.segment].col(k)) * pp.movingFunction[k]->derivative(ws.q[j], 1);
+            own += n.f.dot(ws.R_GB[pp.segment].col(k)) * movingPointDerivative(pp, k, ws.q);
           }
         }
       }

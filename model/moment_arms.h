@@ -5,7 +5,8 @@
 //   r_j = −∂l/∂q_j = Σ_{P distal of j} f_P · (ω_j × (p_P − o_j) + v_j),
 // with (ω_j, v_j) the hinge column of j at its body origin o_j. Analytic, O(points × crossings).
 // OpenSim paths (osim_reader.h): an inactive ConditionalPathPoint is skipped; a MovingPathPoint
-// adds its own motion f_P · R_GB ∂p_B/∂q_j; an engaged wrap (cylinder, sphere) inserts two tangent
+// adds its own motion f_P · R_GB ∂p_B/∂q_j (its location taken at the coordinate clamped to its
+// range, as OpenSim does: path_force.h); an engaged wrap (cylinder, sphere) inserts two tangent
 // points fixed on the wrap's segment, joined by a geodesic arc. Ellipsoid wrapping that engages is
 // an InputError naming the muscle and the object. Along a coupling q_d = f(q_i) (model/coupling.h)
 // the moment arms are those of the constrained path: r_i + f'·r_d on the independent coordinate

@@ -3,6 +3,7 @@
 #include "model/osim_reader.h"
 
 #include "model/errors.h"
+#include "model/expression.h"
 #include "model/functions.h"
 #include "model/muscle_mechanics.h"
 
@@ -235,7 +236,11 @@ class OsimReader {
   void readMuscle(const XMLElement* muscle, bool shared);
   void readCoordinateForce(const XMLElement* force);
   void readBodyActuator(const XMLElement* actuator);
-  void readPathPoint(const XMLElement* p, const std::string& muscle);
+  PathPoint readPathPoint(const XMLElement* p, const std::string& owner);
+  std::vector<PathPoint> readForcePath(const XMLElement* force);
+  void readPathActuator(const XMLElement* actuator);
+  void readLigament(const XMLElement* ligament);
+  void readExpressionForce(const XMLElement* force);
   void readMarkers(const XMLElement* model);
   void readConstraints(const XMLElement* model);
   std::shared_ptr<const Function> readFunction(const XMLElement* f, const std::string& what) const;
@@ -907,9 +912,9 @@ void OsimReader::readConstraints(const XMLElement* model) {
   }
 }
 
-void OsimReader::readPathPoint(const XMLElement* p, const std::string& muscle) {
+PathPoint OsimReader::readPathPoint(const XMLElement* p, const std::string& owner) {
   const std::string tag = p->Name();
-  const std::string what = "muscle '" + muscle + "' " + tag + " '" + name(p) + "'";
+  const std::string what = owner + " " + tag + " '" + name(p) + "'";
   PathPoint pp;
   const FrameRef f = attachment(p, what);
   pp.segment = attachSegment(f, p);
@@ -956,7 +961,22 @@ void OsimReader::readPathPoint(const XMLElement* p, const std::string& muscle) {
   } else if (tag != "PathPoint") {
     fail(p, what + ": unsupported path point type");
   }
-  m_d.muscles.points.push_back(pp);
+  return pp;
+}
+
+std::vector<PathPoint> OsimReader::readForcePath(const XMLElement* f) {
+  const std::string what = label(f);
+  const XMLElement* path = child(f, "GeometryPath");
+  if (!path) fail(f, what + ": no <GeometryPath>");
+  const std::vector<const XMLElement*> points = objects(child(path, "PathPointSet"));
+  if (points.size() < 2) fail(path, what + ": a path needs at least 2 points");
+  if (!objects(child(path, "PathWrapSet")).empty())
+    fail(child(path, "PathWrapSet"),
+         what + ": wrapping is not supported on a " + f->Name() +
+             "'s path (only on muscles); the path would be wrong without it");
+  std::vector<PathPoint> out;
+  for (const XMLElement* p : points) out.push_back(readPathPoint(p, what));
+  return out;
 }
 
 void OsimReader::readMuscle(const XMLElement* e, bool shared) {
@@ -986,7 +1006,7 @@ void OsimReader::readMuscle(const XMLElement* e, bool shared) {
   const XMLElement* pps = child(path, "PathPointSet");
   const std::vector<const XMLElement*> points = objects(pps);
   if (points.size() < 2) fail(path, what + ": a path needs at least 2 points");
-  for (const XMLElement* p : points) readPathPoint(p, mname);
+  for (const XMLElement* p : points) m.points.push_back(readPathPoint(p, "muscle '" + mname + "'"));
   m.pathStart.push_back(static_cast<int>(m.points.size()));
   for (const XMLElement* pw : objects(child(path, "PathWrapSet"))) {
     const std::string wname = text(child(pw, "wrap_object"));
@@ -1100,6 +1120,10 @@ void OsimReader::readForces(const XMLElement* model) {
       "Thelen2003Muscle_Deprecated", "Schutte1993Muscle_Deprecated", "Delp1990Muscle_Deprecated",
       // their 3.x names
       "Schutte1993Muscle", "Delp1990Muscle"};
+  // OpenSim's contact forces (its Simulation/Model and Moco classes)
+  static const std::set<std::string> contactForces = {
+      "HuntCrossleyForce",    "ElasticFoundationForce",         "SmoothSphereHalfSpaceForce",
+      "MeyerFregly2016Force", "AckermannVanDenBogert2010Force", "EspositoMiller2018Force"};
   for (const XMLElement* f : objects(child(model, "ForceSet"))) {
     const std::string tag = f->Name();
     if (boolean(f, "isDisabled", false) || !boolean(f, "appliesForce", true)) {
@@ -1125,12 +1149,89 @@ void OsimReader::readForces(const XMLElement* model) {
       readBodyActuator(f);
     } else if (tag == "SpringGeneralizedForce" || tag == "CoordinateLimitForce") {
       readCoordinateForce(f);
-    } else {
+    } else if (tag == "PathActuator") {
+      readPathActuator(f);
+    } else if (tag == "Ligament") {
+      readLigament(f);
+    } else if (tag == "ExpressionBasedCoordinateForce") {
+      readExpressionForce(f);
+    } else if (contactForces.count(tag)) {
       warn(f, label(f) +
-                  " not imported (sinew imports muscles, CoordinateActuators, PointActuators, "
-                  "TorqueActuators, SpringGeneralizedForces and CoordinateLimitForces)");
+                  " not applied: a contact force; sinew takes ground contact from the trial's "
+                  "external loads (or `--contact` in the replay). OpenSim would add it wherever "
+                  "its geometry penetrates in the motion, so results differ there");
+    } else {
+      // anything else acts on the bodies in OpenSim's ID, SO and simulations: dropping it would
+      // change every result, so it is refused by name
+      fail(f, label(f) + ": " + f->Name() +
+                  " is not supported (sinew imports muscles, CoordinateActuators, PointActuators, "
+                  "TorqueActuators, PathActuators, SpringGeneralizedForces, "
+                  "CoordinateLimitForces, ExpressionBasedCoordinateForces and Ligaments, and "
+                  "skips contact forces); set its <appliesForce> to false to run without it");
     }
   }
+}
+
+void OsimReader::readPathActuator(const XMLElement* f) {
+  BodyActuator a;
+  a.name = name(f);
+  a.where = where(f);
+  const std::string what = label(f);
+  a.type = BodyActuator::Type::Path;
+  a.path = readForcePath(f);
+  a.segment = a.path.front().segment;
+  a.optimalForce = number(f, "optimal_force", 1.0, what);
+  a.minControl = controlBound(f, "min_control", a.minControl, what);
+  a.maxControl = controlBound(f, "max_control", a.maxControl, what);
+  if (!(a.optimalForce > 0.0)) fail(f, what + ": optimal_force must be > 0");
+  if (!(a.minControl <= a.maxControl)) fail(f, what + ": min_control is above max_control");
+  m_d.bodyActuators.push_back(a);
+}
+
+void OsimReader::readLigament(const XMLElement* f) {
+  Ligament l;
+  l.name = name(f);
+  l.where = where(f);
+  const std::string what = label(f);
+  l.path = readForcePath(f);
+  l.restingLength = requireNumber(f, "resting_length", what);
+  l.pcsaForce = requireNumber(f, "pcsa_force", what);
+  if (!(l.restingLength > 0.0)) fail(f, what + ": resting_length must be > 0");
+  if (!(l.pcsaForce >= 0.0)) fail(f, what + ": pcsa_force must be >= 0");
+  const XMLElement* curve = child(f, "force_length_curve");
+  const XMLElement* fn = curve ? findFunction(curve) : nullptr;
+  if (!fn && curve) fn = curve->FirstChildElement();
+  if (fn) {
+    l.forceLength = readFunction(fn, what + " force_length_curve");
+  } else {
+    // OpenSim's Ligament default force-length curve (Ligament::constructProperties): a SimmSpline
+    // through these 13 points of normalised length and normalised tension
+    Eigen::VectorXd x(13), y(13);
+    x << -5.0, 0.998, 0.999, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.601, 1.602, 5.0;
+    y << 0.0, 0.0, 0.0, 0.0, 0.035, 0.12, 0.26, 0.55, 1.17, 2.0, 2.0, 2.0, 2.0;
+    l.forceLength = std::make_shared<SimmSpline>(x, y);
+  }
+  m_d.ligaments.push_back(l);
+}
+
+void OsimReader::readExpressionForce(const XMLElement* f) {
+  CoordinateForce c;
+  c.name = name(f);
+  c.where = where(f);
+  c.type = CoordinateForce::Type::Expression;
+  const std::string what = label(f);
+  const XMLElement* coordinate = child(f, "socket_coordinate");
+  if (!coordinate || text(coordinate).empty()) coordinate = require(f, "coordinate", what);
+  c.coordinate = coordinateByName(text(coordinate), coordinate, what);
+  const XMLElement* e = require(f, "expression", what);
+  try {
+    // OpenSim's variables: the coordinate's value q (rad or m) and its speed qdot
+    c.expression =
+        std::make_shared<const Expression>(text(e), std::vector<std::string>{"q", "qdot"}, what);
+  } catch (const InputError& error) {
+    fail(e, error.what());
+  }
+  m_d.coordinateForces.push_back(c);
 }
 
 void OsimReader::readBodyActuator(const XMLElement* f) {

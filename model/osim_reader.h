@@ -13,7 +13,12 @@
 // OpenSim's defaults: direction x, axis z, torque_is_global true), SpringGeneralizedForce and
 // CoordinateLimitForce (passive ModelDescription::coordinateForces, applied with the joint
 // springs; a CoordinateLimitForce on a rotational coordinate converts its degrees, N·m/degree and
-// N·m/(degree/s) to SI; every property but its compute_dissipation_energy is required), Marker,
+// N·m/(degree/s) to SI; every property but its compute_dissipation_energy is required),
+// ExpressionBasedCoordinateForce (its expression of q and qdot, model/expression.h), PathActuator
+// (a BodyActuator of Type::Path: optimal_force, control bounds, a path of points without wrapping)
+// and Ligament (resting_length, pcsa_force, force_length_curve or OpenSim's default curve);
+// contact forces are skipped with a warning saying so, every other force class refused by name
+// (a disabled one is skipped with a warning, so <appliesForce>false runs without it), Marker,
 // CoordinateCouplerConstraint with one independent coordinate (ModelDescription::couplings; other
 // constraint types are refused, disabled ones skipped with a warning). Muscles' min_control and
 // max_control become their activation bounds (clamped to [0, 1]; a Thelen2003Muscle or

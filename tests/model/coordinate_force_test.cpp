@@ -116,8 +116,8 @@ TEST(CoordinateForce, ImportedInDegreesForRotationsAndSiForTranslations) {
   EXPECT_DOUBLE_EQ(slide.upperStiffness, 500.0);
   EXPECT_DOUBLE_EQ(slide.damping, 20.0);
   EXPECT_FALSE(anyWarning(d, "(SpringGeneralizedForce|CoordinateLimitForce) '"));
-  EXPECT_TRUE(
-      anyWarning(d, R"(coordinate_forces\.osim:\d+: PointToPointSpring 'p2p' not imported)"));
+  EXPECT_TRUE(anyWarning(
+      d, R"(coordinate_forces\.osim:\d+: PointToPointSpring 'p2p' is disabled: not imported)"));
 }
 
 TEST(CoordinateForce, InverseDynamicsCarriesTheirForceAndForwardDynamicsInvertsIt) {

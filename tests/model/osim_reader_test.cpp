@@ -108,7 +108,7 @@ TEST(OsimReader, ReadsEveryElementOfTheV4File) {
   ASSERT_EQ(model.coordinateForces().size(), 1u);  // SpringGeneralizedForce 'spring'
   EXPECT_EQ(model.coordinateForces()[0].coordinate, model.coordinateIndex("knee_angle"));
   EXPECT_FALSE(anyWarning(d, "SpringGeneralizedForce '"));
-  EXPECT_TRUE(anyWarning(d, "PointToPointSpring 'p2p' not imported"));
+  EXPECT_TRUE(anyWarning(d, "PointToPointSpring 'p2p' is disabled: not imported"));
   EXPECT_TRUE(anyWarning(d, "JointInternalPowerProbe 'p' not imported"));
   EXPECT_TRUE(anyWarning(d, "WrapTorus 'donut' not imported"));
   EXPECT_TRUE(anyWarning(d, R"(joints_v4\.osim:\d+: .*'vas'|ground_frame)"));
@@ -659,6 +659,36 @@ TEST(OsimReader, V3PropertiesInNeitherPlaceTakeTheBuiltInDefaultOrAreRefused) {
                 std::string(R"(bad\.osim:\d+: Thelen2003Muscle 'm1': missing <)") + key + ">");
   expectError(without(&V3Parts::wrap, "radius"),
               R"(bad\.osim:\d+: WrapCylinder 'cyl_upper')" + neither);
+}
+
+}  // namespace
+}  // namespace sinew
+
+namespace sinew {
+namespace {
+
+// A FreeJoint to ground is the floating root, as a 6-coordinate CustomJoint to ground is
+// (Gait2354's ground_pelvis: actuators_test.cpp); a PlanarJoint root is not one.
+TEST(OsimReader, AFreeJointToGroundIsTheFloatingRoot) {
+  const Model planar(readOsim(kDir + "joints_v4.osim"));
+  EXPECT_TRUE(planar.rootCoordinates().empty());
+  std::string xml = fileText(kDir + "joints_v4.osim");
+  const auto begin = xml.find("<PlanarJoint name=\"root\">");
+  const std::string endTag = "</PlanarJoint>";
+  const auto end = xml.find(endTag) + endTag.size();
+  ASSERT_NE(begin, std::string::npos);
+  std::string free =
+      "<FreeJoint name=\"root\"><socket_parent_frame>/ground</socket_parent_frame>"
+      "<socket_child_frame>/bodyset/a</socket_child_frame><coordinates>";
+  for (const char* c : {"rx", "ry", "rz", "tx", "ty", "tz"})
+    free += std::string("<Coordinate name=\"") + c + "\"><range>-3 3</range></Coordinate>";
+  free += "</coordinates></FreeJoint>";
+  const Model model(parseOsim(xml.replace(begin, end - begin, free), "free.osim"));
+  std::vector<std::string> root;
+  for (int j : model.rootCoordinates()) root.push_back(model.coordinates()[j].name);
+  EXPECT_EQ(root, (std::vector<std::string>{"rx", "ry", "rz", "tx", "ty", "tz"}));
+  EXPECT_FALSE(model.coordinates()[model.coordinateIndex("rx")].locked);
+  EXPECT_FALSE(model.coordinates()[model.coordinateIndex("tz")].rotational);
 }
 
 }  // namespace
