@@ -7,6 +7,8 @@
 #include "capture/opensim_data.h"
 
 #include "capture/io/sto.h"
+#include "capture/trial.h"
+#include "capture/trial_kinematics.h"
 #include "model/dynamics.h"
 #include "model/errors.h"
 #include "model/kinematics.h"
@@ -176,6 +178,46 @@ TEST(BareData, OpenSimLowpassKeepsALine) {
   Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(60, 0.0, 1.0);
   const Eigen::VectorXd y = calcOpenSimLowpass(x, 100.0, 6.0);
   EXPECT_LT((y - x).cwiseAbs().maxCoeff(), 5e-4);
+}
+
+// An IK file with a sample 14 µs after its predecessor (Gait2354's heel strikes): OpenSim's
+// filter and splines need a uniform grid, so the angles are resampled at the mean step with a
+// warning naming the times, and the accelerations stay those of the motion. q = 0.3 sin(2π t)
+// at 100 Hz, 6 Hz low-pass (attenuation of 1 Hz < 0.1 %): q̈ within 5 % of the peak 11.8 rad/s².
+TEST(BareData, NearDuplicateTimesAreResampledWithAWarningNamingThem) {
+  const auto model = loadModel(kShared + "arm26/opensim-core-tests/arm26.osim");
+  Trial trial;
+  trial.source = "near_duplicates.mot";
+  trial.coordinates.labels = {"r_shoulder_elev", "r_elbow_flex"};
+  const int ns = 101;
+  trial.coordinates.time = Eigen::VectorXd::LinSpaced(ns, 0.0, 1.0);
+  trial.coordinates.time[50] = trial.coordinates.time[49] + 1.4e-5;  // t = 0.49 and 0.490014
+  trial.coordinates.data.resize(ns, 2);
+  for (int k = 0; k < ns; ++k) {
+    const double t = trial.coordinates.time[k];
+    trial.coordinates.data(k, 0) = 0.1;
+    trial.coordinates.data(k, 1) = 1.0 + 0.3 * std::sin(2 * M_PI * t);
+  }
+  TrialKinematicsOptions o;
+  o.lowpassHz = 6.0;
+  o.useAccelerometers = false;
+  const TrialKinematics kin = calcOpenSimTrialKinematics(*model, trial, o);
+  ASSERT_FALSE(kin.warnings.empty());
+  const std::string& w = kin.warnings[0];
+  EXPECT_EQ(w.rfind("near_duplicates.mot: samples are not evenly spaced (steps 1.4", 0), 0u) << w;
+  EXPECT_NE(w.find(" to 0.019986 s, at t = 0.49, 0.490014); resampled at the mean step 0.01 s"),
+            std::string::npos)
+      << w;
+  const int elbow = model->coordinateIndex("r_elbow_flex");
+  double worst = 0.0;
+  for (Eigen::Index f = 0; f < kin.time.size(); ++f) {
+    const double t = kin.time[f];
+    EXPECT_NEAR(kin.time[f], 0.01 * static_cast<double>(f), 1e-12);  // the uniform grid
+    if (t < 0.1 || t > 0.9) continue;                                // away from the pads
+    worst = std::max(worst,
+                     std::abs(kin.udot(f, elbow) + 0.3 * 4 * M_PI * M_PI * std::sin(2 * M_PI * t)));
+  }
+  EXPECT_LT(worst, 0.05 * 11.8);
 }
 
 }  // namespace
