@@ -837,3 +837,40 @@ TEST(StaticOptimization, PelvisResidualActuatorsAreTheCoordinateResiduals) {
 
 }  // namespace
 }  // namespace sinew
+
+namespace sinew {
+namespace {
+
+// A PathActuator (tests/data/osim/path_forces.osim: optimal force 100, control in [-1, 1]) on the
+// hinge beside the muscle 'mover': min a² + c² s.t. r F0 a + 100 g c = τ (g = −∂l/∂θ of its path)
+// has the closed form x_i = τ k_i / Σ k_j² with k = (r F0, 100 g) inside the bounds, on every
+// solver; its control and force come out as a body actuator's.
+TEST(StaticOptimization, PathActuatorSharesTheTorqueThroughItsPathsMomentArm) {
+  const Model model(readOsim(std::string(SINEW_SOURCE_DIR) + "/tests/data/osim/path_forces.osim"));
+  ASSERT_EQ(model.bodyActuators().size(), 1u);
+  const BodyActuator& pa = model.bodyActuators()[0];
+  Workspace ws(model);
+  const double theta = 0.2, tau = 3.0;
+  const double r = hingeArms(model, ws, theta)[0];
+  const double g = calcBodyActuatorColumn(model, ws, pa)[0];  // 100 × moment arm
+  EXPECT_NEAR(g, 100.0 * 0.06 * std::cos(theta) / std::sqrt(0.13 - 0.12 * std::sin(theta)), 1e-12);
+  const double k0 = r * 500.0, k1 = g;
+  const double a = tau * k0 / (k0 * k0 + k1 * k1), c = tau * k1 / (k0 * k0 + k1 * k1);
+  ASSERT_GT(a, 0.01);  // inside the bounds: the closed form holds
+  ASSERT_LT(std::abs(c), 1.0);
+  for (const std::string solver : {"fast", "ipopt", "nlopt"}) {
+    StaticOptimizationRunOptions o = runOptions(solver);
+    o.problem.muscleModel = MuscleModel::MaxIsometric;  // F = a F0, no passive part
+    o.problem.bodyActuators = model.bodyActuators();
+    const auto res = solveStaticOptimization(
+        model,
+        {tauFrame(0.0, Eigen::VectorXd::Constant(1, theta), Eigen::VectorXd::Constant(1, tau))}, o);
+    ASSERT_EQ(res.frames[0].status, Status::Solved) << solver;
+    const double tol = solver == "nlopt" ? 1e-4 : 1e-6;
+    EXPECT_NEAR(res.frames[0].activations[0], a, tol) << solver;
+    EXPECT_NEAR(res.frames[0].bodyActuators[0], 100.0 * c, 100 * tol) << solver;  // N
+  }
+}
+
+}  // namespace
+}  // namespace sinew
