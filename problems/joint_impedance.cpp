@@ -3,6 +3,8 @@
 // optimisation's rows, Jacobian and effort and add linear stiffness rows or terms.
 #include "problems/joint_impedance.h"
 
+#include "model/actuators.h"
+
 #include "model/errors.h"
 #include "model/kinematics.h"
 #include "model/moment_arms.h"
@@ -223,9 +225,11 @@ ImpedanceProblem::ImpedanceProblem(const StaticOptimizationProblem& so, Kind kin
   if (range && m_targets.size() != 1)
     throw InputError("stiffness range: exactly one stiffness form, got " +
                      std::to_string(m_targets.size()));
-  if (range && fixedReserves.size() != so.numReserves())
+  // every control after the muscles is fixed: reserves and actuators on bodies alike
+  const int controls = so.numVariables() - so.numMuscles();
+  if (range && fixedReserves.size() != controls)
     throw InputError("stiffness range: " + std::to_string(fixedReserves.size()) +
-                     " fixed reserves, expected " + std::to_string(so.numReserves()));
+                     " fixed reserves, expected " + std::to_string(controls));
   if (kind == Kind::TargetLeastSquares && !(weight > 0.0))
     throw InputError("stiffness targets: the least-squares weight must be > 0");
   for (const StiffnessTarget& t : m_targets) {
@@ -269,8 +273,10 @@ ImpedanceProblem::ImpedanceProblem(const StaticOptimizationProblem& so, Kind kin
 void ImpedanceProblem::boundsImpl(VecRef xl, VecRef xu, VecRef cl, VecRef cu) const {
   m_so.bounds(xl, xu, cl.head(m_mSo), cu.head(m_mSo));
   if (m_kind == Kind::RangeMin || m_kind == Kind::RangeMax) {
-    xl.tail(m_n - m_nm) = m_fixedReserves;
-    xu.tail(m_n - m_nm) = m_fixedReserves;
+    for (int k = 0; k < m_n - m_nm; ++k) {
+      if (std::isnan(m_fixedReserves[k])) continue;  // left free
+      xl[m_nm + k] = xu[m_nm + k] = m_fixedReserves[k];
+    }
   }
   for (int t = 0; t < m_mHard; ++t) {
     cl[m_mSo + t] = m_targets[t].value - m_targets[t].form.constant;
@@ -288,8 +294,10 @@ void ImpedanceProblem::calcBoxQp(BoxQp& qp) const {
   if (m_kind == Kind::RangeMin || m_kind == Kind::RangeMax) {
     // the SO rows over the box with the reserves fixed; g = ±coeff (the LP of BoxLpSolver)
     qp = std::move(so);
-    qp.lower.tail(m_n - m_nm) = m_fixedReserves;
-    qp.upper.tail(m_n - m_nm) = m_fixedReserves;
+    for (int k = 0; k < m_n - m_nm; ++k) {
+      if (std::isnan(m_fixedReserves[k])) continue;  // left free
+      qp.lower[m_nm + k] = qp.upper[m_nm + k] = m_fixedReserves[k];
+    }
     qp.g.setZero(m_n);
     const StiffnessTarget& t = m_targets[0];
     const double sign = m_kind == Kind::RangeMin ? 1.0 : -1.0;
@@ -694,7 +702,19 @@ ImpedanceTrialResult solveImpedance(const Model& model,
     r.rangeMin.resize(nr);
     r.rangeMax.resize(nr);
     r.rangeLeastEffort.resize(nr);
-    const Eigen::VectorXd reserves = least.x.tail(so->numReserves());
+    Eigen::VectorXd reserves = least.x.tail(so->numVariables() - model.nm());
+    // actuators on bodies that move only the floating root (OpenSim's residuals FX..MZ) stay
+    // free: no muscle acts there, so they keep their least-effort values anyway, and fixing
+    // all of them would leave the root's rows without a variable (both solvers then fail)
+    for (int b = 0; b < so->numBodyActuators(); ++b) {
+      const std::vector<int> moved =
+          bodyActuatorCoordinates(model, options.problem.bodyActuators[b]);
+      const auto& root = model.rootCoordinates();
+      if (!moved.empty() && std::all_of(moved.begin(), moved.end(), [&](int j) {
+            return std::find(root.begin(), root.end(), j) != root.end();
+          }))
+        reserves[so->numReserves() + b] = std::numeric_limits<double>::quiet_NaN();
+    }
     for (int k = 0; k < nr; ++k) {
       StiffnessTarget st;
       st.label = options.range[k].label;
