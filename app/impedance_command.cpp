@@ -51,6 +51,7 @@ struct ImpedanceCommandOptions {
   double lowpass = 6.0;
   bool noAccelerometers = false;
   bool noProgress = false;
+  std::vector<std::string> forceSets;  ///< OpenSim force set files: their actuators as in SO
 };
 
 std::vector<std::string> split(const std::string& text, char sep) {
@@ -289,7 +290,21 @@ int runImpedance(const ImpedanceCommandOptions& o) {
   if (!o.timeRange.empty()) parseTimeRange(o.timeRange, ko.startTime, ko.endTime);
   ko.validate();
   const auto model = loadModel(o.model);
-  warnActuatorsUnused(*model, "sinew impedance");
+  if (o.forceSets.empty()) {
+    warnActuatorsUnused(*model, "sinew impedance");
+  } else {
+    // OpenSim's actuators, as `sinew solve --opensim-setup` takes them from its force set files:
+    // the model's and the files' CoordinateActuators are the reserves, their PointActuators,
+    // TorqueActuators (and the model's PathActuators) columns Jᵀ f beside the muscles
+    if (o.reserves == "off")
+      throw InputError(
+          "sinew impedance: --reserves off and --force-set contradict each other "
+          "(the force sets' actuators are the reserves)");
+    OpenSimSetup sets;
+    for (const std::string& f : o.forceSets) readForceSet(f, sets);
+    for (const std::string& w : sets.warnings) std::cerr << "warning: " << w << "\n";
+    applyOpenSimActuators(*model, sets.actuators, run.problem);
+  }
   for (const std::string& e : o.endPoints) {
     run.endPoints.push_back(parseEndPoint(*model, e));
     for (size_t p = 0; p + 1 < run.endPoints.size(); ++p)
@@ -529,6 +544,9 @@ void registerImpedanceCommands(CLI::App& app) {
   cmd->add_option("--gamma", o->gamma, "short-range stiffness factor (default 23.4)");
   cmd->add_option("--muscle", o->muscle, "linear (the paper's) or hill (rigid tendon)");
   cmd->add_option("--reserves", o->reserves, "on|off: reserve actuators on every coordinate");
+  cmd->add_option("--force-set", o->forceSets,
+                  "OpenSim force set file (a setup's force_set_files): its and the model's "
+                  "actuators replace the reserves, as `sinew solve --opensim-setup`; repeatable");
   cmd->add_option("--time", o->timeRange, "T0,T1: frames inside this time range, s");
   cmd->add_option("--lowpass", o->lowpass, "zero-lag low-pass of the coordinates, Hz (default 6)");
   cmd->add_flag("--no-accelerometers", o->noAccelerometers,

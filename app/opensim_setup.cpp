@@ -91,9 +91,8 @@ Eigen::Vector3d vector3(const tinyxml2::XMLElement* parent, const char* name,
   return v;
 }
 
-/** The actuators of a force set file (CoordinateActuator, PointActuator, TorqueActuator, with
- * OpenSim's defaults: direction x, axis z, torque_is_global true); other forces are named in
- * warnings. */
+}  // namespace
+
 void readForceSet(const std::string& path, OpenSimSetup& s) {
   tinyxml2::XMLDocument doc;
   if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS)
@@ -165,8 +164,6 @@ void readForceSet(const std::string& path, OpenSimSetup& s) {
     s.actuators.push_back(a);
   }
 }
-
-}  // namespace
 
 OpenSimSetup parseOpenSimSetup(const std::string& xml, const std::string& file) {
   tinyxml2::XMLDocument doc;

@@ -50,6 +50,12 @@ struct OpenSimSetup {
   std::vector<std::string> warnings;     ///< settings sinew does not honour, by name
 };
 
+/** Appends the actuators of an OpenSim force set file (CoordinateActuator, PointActuator,
+ * TorqueActuator, with OpenSim's defaults: direction x, axis z, torque_is_global true) to
+ * s.actuators; other forces and disabled ones are named in s.warnings. InputError on malformed
+ * XML or a bad actuator. */
+void readForceSet(const std::string& path, OpenSimSetup& s);
+
 /** Parses setup XML text; `file` names it in messages and locates relative paths. */
 OpenSimSetup parseOpenSimSetup(const std::string& xml, const std::string& file);
 /** Reads and parses a setup file. */

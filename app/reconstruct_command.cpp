@@ -3,6 +3,7 @@
 // dynamics and compares the motion with the trial's.
 #include "app/commands.h"
 #include "app/output.h"
+#include "app/solve_command.h"
 
 #include "capture/io/sto.h"
 #include "capture/trial.h"
@@ -34,6 +35,7 @@ struct ReconstructOptions {
   double rtol = 1e-6, atol = 1e-8, exceedDeg = 5.0, lowpass = 6.0;
   bool noAccelerometers = false;
   bool contact = false;
+  std::vector<std::string> forceSets;  ///< OpenSim force set files naming reserves.sto's actuators
 };
 
 /** Columns named `names` of a solution table at `time`, zero for names it lacks when optional. */
@@ -67,6 +69,16 @@ int runReconstruct(const ReconstructOptions& o) {
   ro.validate();
 
   const auto model = loadModel(o.model);
+  // the actuators on bodies reserves.sto may name: the model's, then those of the force set files
+  // a `sinew solve --opensim-setup` took from the setup (OpenSim's residuals FX..MZ)
+  std::vector<BodyActuator> bodyActuators = model->bodyActuators();
+  {
+    OpenSimSetup sets;
+    for (const std::string& f : o.forceSets) readForceSet(f, sets);
+    for (const std::string& w : sets.warnings) std::cerr << "warning: " << w << "\n";
+    for (const SetupActuator& a : sets.actuators)
+      if (a.type != "CoordinateActuator") bodyActuators.push_back(bodyActuatorOf(a, *model));
+  }
   const Trial trial = loadTrial(o.trial, *model);
   for (const std::string& w : trial.warnings) std::cerr << "warning: " << w << "\n";
   const std::string forcesFile = o.solution + "/forces.sto";
@@ -99,11 +111,12 @@ int runReconstruct(const ReconstructOptions& o) {
   const TimeSeries r = resampleLinear(reserves, kin.time);
   for (int c = 0; c < r.numColumns(); ++c) {
     const std::string& label = r.labels[c];
-    // an actuator on bodies (PointActuator, TorqueActuator) of the model: its force through Jᵀ
-    // at the captured pose of each frame (model/actuators.h)
-    const auto body = std::find_if(model->bodyActuators().begin(), model->bodyActuators().end(),
+    // an actuator on bodies (PointActuator, TorqueActuator, PathActuator) of the model or of a
+    // --force-set file: its force through Jᵀ at the captured pose of each frame
+    // (model/actuators.h)
+    const auto body = std::find_if(bodyActuators.begin(), bodyActuators.end(),
                                    [&](const BodyActuator& a) { return a.name == label; });
-    if (body != model->bodyActuators().end()) {
+    if (body != bodyActuators.end()) {
       Workspace ws(*model);
       for (Eigen::Index k = 0; k < kin.time.size(); ++k) {
         calcKinematics(*model, ws, kin.q.row(k).transpose(), kin.u.row(k).transpose());
@@ -117,8 +130,9 @@ int runReconstruct(const ReconstructOptions& o) {
         underscore == std::string::npos ? -1 : model->findCoordinate(label.substr(underscore + 1));
     if (j < 0)
       throw InputError(reservesFile + ": column '" + label +
-                       "' names no model coordinate and no PointActuator or TorqueActuator of "
-                       "the model (a setup's force-set actuators must be in the model to replay)");
+                       "' names no model coordinate and no actuator on bodies of the model or "
+                       "of a --force-set file (give the setup's force set files to replay its "
+                       "actuators)");
     in.reserves.col(j) += r.data.col(c);
   }
 
@@ -249,6 +263,9 @@ void registerReconstructCommands(CLI::App& app) {
   cmd->add_option("--lowpass", o->lowpass,
                   "low-pass of the captured coordinates, Hz (as for solve)");
   cmd->add_flag("--no-accelerometers", o->noAccelerometers, "take q̈ from the coordinates only");
+  cmd->add_option("--force-set", o->forceSets,
+                  "OpenSim force set file whose PointActuators and TorqueActuators reserves.sto "
+                  "names (the force_set_files of the setup that was solved); repeatable");
   cmd->add_flag("--contact", o->contact,
                 "foot-ground contact at the model's contact points (Hunt-Crossley, regularised "
                 "friction) instead of the trial's ground reactions, fitted to carry them at the "

@@ -134,33 +134,6 @@ std::vector<SetupActuator> applyOpenSimSetup(SolveCommandOptions& o) {
   return s.actuators;
 }
 
-/** A setup's PointActuator or TorqueActuator on the model's bodies. */
-BodyActuator bodyActuatorOf(const SetupActuator& s, const Model& model) {
-  auto segment = [&](const std::string& path) {
-    // a 4.x socket path (/bodyset/pelvis) or a body name; ground takes forces without moving
-    const std::string name = path.substr(path.find_last_of('/') + 1);
-    if (name == "ground" || name.empty()) return -1;
-    const int k = model.findSegment(name);
-    if (k < 0)
-      throw InputError(s.where + ": " + s.type + " '" + s.name + "': body '" + path +
-                       "' is not in model '" + model.name() + "'");
-    return k;
-  };
-  BodyActuator a;
-  a.name = s.name;
-  a.type = s.type == "PointActuator" ? BodyActuator::Type::Point : BodyActuator::Type::Torque;
-  a.segment = segment(s.body);
-  a.segmentB = s.bodyB.empty() ? -1 : segment(s.bodyB);
-  a.point = s.point;
-  a.direction = s.direction.normalized();
-  a.pointIsGlobal = s.pointIsGlobal;
-  a.globalDirection = s.globalDirection;
-  a.optimalForce = s.optimalForce;
-  a.minControl = s.minControl;
-  a.maxControl = s.maxControl;
-  return a;
-}
-
 /** --formulation opensim: OpenSim's muscle force, no passive force, its reserves only. */
 void applyOpenSimFormulation(const SolveCommandOptions& o, const Model& model,
                              const std::vector<SetupActuator>& actuators,
@@ -193,6 +166,32 @@ void applyOpenSimFormulation(const SolveCommandOptions& o, const Model& model,
 }
 
 }  // namespace
+
+BodyActuator bodyActuatorOf(const SetupActuator& s, const Model& model) {
+  auto segment = [&](const std::string& path) {
+    // a 4.x socket path (/bodyset/pelvis) or a body name; ground takes forces without moving
+    const std::string name = path.substr(path.find_last_of('/') + 1);
+    if (name == "ground" || name.empty()) return -1;
+    const int k = model.findSegment(name);
+    if (k < 0)
+      throw InputError(s.where + ": " + s.type + " '" + s.name + "': body '" + path +
+                       "' is not in model '" + model.name() + "'");
+    return k;
+  };
+  BodyActuator a;
+  a.name = s.name;
+  a.type = s.type == "PointActuator" ? BodyActuator::Type::Point : BodyActuator::Type::Torque;
+  a.segment = segment(s.body);
+  a.segmentB = s.bodyB.empty() ? -1 : segment(s.bodyB);
+  a.point = s.point;
+  a.direction = s.direction.normalized();
+  a.pointIsGlobal = s.pointIsGlobal;
+  a.globalDirection = s.globalDirection;
+  a.optimalForce = s.optimalForce;
+  a.minControl = s.minControl;
+  a.maxControl = s.maxControl;
+  return a;
+}
 
 void applyOpenSimActuators(const Model& model, const std::vector<SetupActuator>& actuators,
                            StaticOptimizationOptions& p) {

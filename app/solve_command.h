@@ -49,6 +49,9 @@ TrialKinematicsOptions makeKinematicsOptions(const SolveCommandOptions& o);
  * on one coordinate when one is bounded. */
 void applyOpenSimActuators(const Model& model, const std::vector<SetupActuator>& actuators,
                            StaticOptimizationOptions& p);
+/** A setup's PointActuator or TorqueActuator on the model's bodies (InputError naming a body the
+ * model lacks). */
+BodyActuator bodyActuatorOf(const SetupActuator& s, const Model& model);
 /** Warns, naming them, that the model's CoordinateActuators play no part in sinew's own
  * formulation (its reserves on every coordinate take their place). */
 void warnActuatorsUnused(const Model& model, const std::string& command);

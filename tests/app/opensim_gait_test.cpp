@@ -121,5 +121,80 @@ TEST(OpenSimGait2354, CommandLineOptionsThatContradictTheSetupAreNeverIgnored) {
   EXPECT_NE(log.find("contradicts --opensim-setup"), std::string::npos) << log;
 }
 
+/** A trial manifest for the pipeline's IK motion and its two force plates (the left foot's
+ * columns carry the prefix 1_), for the commands that take manifests. */
+void writeGaitTrial(const std::string& path) {
+  std::ofstream(path) << "format: sinew-trial-1\nname: walk1\ncoordinates: " << kGait
+                      << "subject01_walk1_ik.mot\nexternal_loads:\n"
+                      << "  - {name: right, file: " << kGait
+                      << "subject01_walk1_grf.mot, segment: calcn_r, "
+                      << "force: [ground_force_vx, ground_force_vy, ground_force_vz], "
+                      << "point: [ground_force_px, ground_force_py, ground_force_pz], "
+                      << "torque: [ground_torque_x, ground_torque_y, ground_torque_z]}\n"
+                      << "  - {name: left, file: " << kGait
+                      << "subject01_walk1_grf.mot, segment: calcn_l, "
+                      << "force: [1_ground_force_vx, 1_ground_force_vy, 1_ground_force_vz], "
+                      << "point: [1_ground_force_px, 1_ground_force_py, 1_ground_force_pz], "
+                      << "torque: [1_ground_torque_x, 1_ground_torque_y, 1_ground_torque_z]}\n";
+}
+
+// The residual set exists only in the setup's force set file: `sinew reconstruct` names FX when
+// it is not given, and replays it through Jᵀ f with `--force-set`, the pelvis then following the
+// captured motion (measured over the 0.1 s before the left foot tips: 0.5 mm, 0.21°), the
+// residuals carrying up to 181 N of what the loads and muscles leave unmatched.
+TEST(OpenSimGait2354, TheSetupsResidualSetReplaysWithItsForceSetFile) {
+  const std::string d = test::freshDir("gait_replay");
+  fs::create_directories(d);
+  ASSERT_EQ(
+      test::runSinew("solve --opensim-setup " + kGait +
+                     "subject01_Setup_StaticOptimization.xml --no-progress --out " + d + "/so"),
+      0);
+  writeGaitTrial(d + "/trial.yaml");
+  const std::string replay = "reconstruct " + kGait + "subject01_simbody.osim " + d +
+                             "/trial.yaml " + d + "/so --out " + d + "/rec";
+  std::string log;
+  EXPECT_EQ(test::runSinew(replay, &log), 1);
+  EXPECT_NE(log.find("column 'FX' names no model coordinate"), std::string::npos) << log;
+  const int rc =
+      test::runSinew(replay + " --force-set " + kGait + "gait2354_CMC_Actuators.xml", &log);
+  EXPECT_TRUE(rc == 0 || rc == 3) << log;  // 3: stopped where the free left foot tips
+  const nlohmann::json s = test::readSummary(d + "/rec");
+  ASSERT_FALSE(s.is_null()) << log;
+  EXPECT_GE(s["frames_reached"].get<int>(), 5);
+  for (const char* c : {"pelvis_tx", "pelvis_ty", "pelvis_tz"})
+    EXPECT_LT(s["coordinates"][c]["max_error"].get<double>(), 0.002) << c;  // m
+  for (const char* c : {"pelvis_tilt", "pelvis_list", "pelvis_rotation"})
+    EXPECT_LT(s["coordinates"][c]["max_error"].get<double>(), 0.5) << c;  // deg
+}
+
+// sinew impedance with the setup's force set: its CoordinateActuators are the reserves and FX..MZ
+// the root's residuals, as in OpenSim's SO; the stiffness ranges hold every control after the
+// muscles at its least-effort value (the body actuators included) and bracket that value.
+TEST(OpenSimGait2354, ImpedanceTakesTheSetupsActuatorsFromItsForceSetFile) {
+  const std::string d = test::freshDir("gait_impedance");
+  fs::create_directories(d);
+  writeGaitTrial(d + "/trial.yaml");
+  const std::string run = "impedance " + kGait + "subject01_simbody.osim " + d +
+                          "/trial.yaml --time 0.5,0.55 --range knee_angle_r --no-progress " +
+                          "--force-set " + kGait + "gait2354_CMC_Actuators.xml --out " + d;
+  std::string log;
+  ASSERT_EQ(test::runSinew(run + "/imp", &log), 0) << log;
+  EXPECT_EQ(log.find("does not use the model's actuators"), std::string::npos) << log;
+  const nlohmann::json s = test::readSummary(d + "/imp");
+  EXPECT_LT(s["max_torque_residual_Nm"].get<double>(), 1e-6);
+  const TimeSeries k = readSto(d + "/imp/stiffness.sto");
+  ASSERT_EQ(k.numSamples(), 4);
+  for (int f = 0; f < k.numSamples(); ++f) {
+    const double lo = k.data(f, k.column("knee_angle_r_min"));
+    const double at = k.data(f, k.column("knee_angle_r_least_effort"));
+    const double hi = k.data(f, k.column("knee_angle_r_max"));
+    EXPECT_LE(lo, at + 1e-6) << k.time[f];
+    EXPECT_GE(hi, at - 1e-6) << k.time[f];
+    EXPECT_GT(hi, lo) << k.time[f];
+  }
+  EXPECT_EQ(test::runSinew(run + "/off --reserves off", &log), 1);
+  EXPECT_NE(log.find("--reserves off and --force-set contradict"), std::string::npos) << log;
+}
+
 }  // namespace
 }  // namespace sinew

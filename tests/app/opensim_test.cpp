@@ -440,3 +440,44 @@ TEST(OpenSimSolve, ActuatorOnADependentCoordinateDrivesItsIndependentThroughTheC
 
 }  // namespace
 }  // namespace sinew
+
+namespace sinew {
+namespace {
+
+// The analysis's step_interval: OpenSim solves every n-th step of the motion, the first
+// included, so step_interval 3 keeps frames 0, 3, 6, ... of step_interval 1's, with the same
+// forces at those times (each frame is solved on its own).
+TEST(OpenSimSolve, TheSetupsStepIntervalIsHonoured) {
+  const std::string d = test::scratchPath("opensim_step_interval");
+  std::filesystem::create_directories(d);
+  std::ifstream in(kCore + "arm26_Setup_StaticOptimization.xml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string setup = text.str();
+  const std::string one = "<step_interval> 1 </step_interval>";
+  ASSERT_NE(setup.find(one), std::string::npos);
+  setup.replace(setup.find(one), one.size(), "<step_interval> 3 </step_interval>");
+  std::ofstream(d + "/arm26_Setup_StaticOptimization.xml") << setup;
+  for (const char* f : {"arm26.osim", "arm26_InverseKinematics.mot"})
+    std::filesystem::copy_file(kCore + f, d + "/" + f,
+                               std::filesystem::copy_options::overwrite_existing);
+  ASSERT_EQ(
+      test::runSinew("solve --opensim-setup " + kCore +
+                     "arm26_Setup_StaticOptimization.xml --no-progress --out " + d + "/every"),
+      0);
+  ASSERT_EQ(
+      test::runSinew("solve --opensim-setup " + d +
+                     "/arm26_Setup_StaticOptimization.xml --no-progress --out " + d + "/third"),
+      0);
+  const TimeSeries every = readSto(d + "/every/forces.sto");
+  const TimeSeries third = readSto(d + "/third/forces.sto");
+  ASSERT_EQ(every.numSamples(), 61);  // 0.25-0.75 s at 120 Hz
+  ASSERT_EQ(third.numSamples(), 21);  // frames 0, 3, ..., 60
+  for (int k = 0; k < third.numSamples(); ++k) {
+    EXPECT_NEAR(third.time[k], every.time[3 * k], 1e-12) << k;
+    EXPECT_LT((third.data.row(k) - every.data.row(3 * k)).cwiseAbs().maxCoeff(), 1e-9) << k;
+  }
+}
+
+}  // namespace
+}  // namespace sinew

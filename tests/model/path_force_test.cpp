@@ -65,11 +65,11 @@ TEST(PathForces, LigamentTensionFollowsItsCurveBeyondTheRestingLength) {
   EXPECT_EQ(ligamentTension(lig, 0.29), 0.0);
   EXPECT_EQ(ligamentTension(lig, 0.3), 0.0);
   EXPECT_NEAR(ligamentTension(lig, 0.45), 100.0 * 0.5, 1e-12);  // l/l0 = 1.5 on 0 -> 1 over 1..2
-  // OpenSim's default curve passes through its knots: 0.035 at 1.1, 0.12 at 1.2, 2 from 1.6
+  // OpenSim's default curve passes through its knots: 0.035 at 1.1, 0.12 at 1.2, 2 at 1.6
   const Ligament& def = d.ligaments[1];
   EXPECT_NEAR(ligamentTension(def, 1.1 * 0.36), 50 * 0.035, 1e-12);
   EXPECT_NEAR(ligamentTension(def, 1.2 * 0.36), 50 * 0.12, 1e-12);
-  EXPECT_NEAR(ligamentTension(def, 1.7 * 0.36), 50 * 2.0, 1e-12);
+  EXPECT_NEAR(ligamentTension(def, 1.6 * 0.36), 50 * 2.0, 1e-12);
   EXPECT_EQ(ligamentTension(def, 0.3), 0.0);
 }
 
