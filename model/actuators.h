@@ -1,9 +1,9 @@
 // actuators.h: the generalised-force column of an actuator that pushes on bodies (OpenSim
-// PointActuator, TorqueActuator, PathActuator: model.h BodyActuator). Its generalised force at control c is
-// c·column, column = Jᵀ f with f its force (or torque) at unit control, so every problem that
-// takes per-coordinate reserves takes these as one more column (static optimisation, impedance,
-// optimal control, the replay). CoordinateActuators need none of this: their column is
-// optimalForce on their coordinate.
+// PointActuator, TorqueActuator, PathActuator: model.h BodyActuator). Its generalised force at
+// control c is c·column, column = Jᵀ f with f its force (or torque) at unit control, so a problem
+// that takes per-coordinate reserves takes these as one more column (static optimisation, the
+// impedance problems, the replay; the optimal control problem does not take them yet).
+// CoordinateActuators need none of this: their column is optimalForce on their coordinate.
 #pragma once
 
 #include "model/dynamics.h"

@@ -216,9 +216,9 @@ struct BodyActuator {
  * and forward dynamics like the passive coordinate forces (model/path_force.h). */
 struct Ligament {
   std::string name;
-  std::vector<PathPoint> path;  // no wrapping
-  double restingLength = 0.0;   // m
-  double pcsaForce = 0.0;       // N
+  std::vector<PathPoint> path;                  // no wrapping
+  double restingLength = 0.0;                   // m
+  double pcsaForce = 0.0;                       // N
   std::shared_ptr<const Function> forceLength;  // normalised length -> tension / pcsaForce
   SourceLocation where;
 };
