@@ -3,8 +3,6 @@
 // optimisation's rows, Jacobian and effort and add linear stiffness rows or terms.
 #include "problems/joint_impedance.h"
 
-#include "model/actuators.h"
-
 #include "model/errors.h"
 #include "model/kinematics.h"
 #include "model/moment_arms.h"
@@ -273,10 +271,8 @@ ImpedanceProblem::ImpedanceProblem(const StaticOptimizationProblem& so, Kind kin
 void ImpedanceProblem::boundsImpl(VecRef xl, VecRef xu, VecRef cl, VecRef cu) const {
   m_so.bounds(xl, xu, cl.head(m_mSo), cu.head(m_mSo));
   if (m_kind == Kind::RangeMin || m_kind == Kind::RangeMax) {
-    for (int k = 0; k < m_n - m_nm; ++k) {
-      if (std::isnan(m_fixedReserves[k])) continue;  // left free
-      xl[m_nm + k] = xu[m_nm + k] = m_fixedReserves[k];
-    }
+    xl.tail(m_n - m_nm) = m_fixedReserves;
+    xu.tail(m_n - m_nm) = m_fixedReserves;
   }
   for (int t = 0; t < m_mHard; ++t) {
     cl[m_mSo + t] = m_targets[t].value - m_targets[t].form.constant;
@@ -294,10 +290,8 @@ void ImpedanceProblem::calcBoxQp(BoxQp& qp) const {
   if (m_kind == Kind::RangeMin || m_kind == Kind::RangeMax) {
     // the SO rows over the box with the reserves fixed; g = ±coeff (the LP of BoxLpSolver)
     qp = std::move(so);
-    for (int k = 0; k < m_n - m_nm; ++k) {
-      if (std::isnan(m_fixedReserves[k])) continue;  // left free
-      qp.lower[m_nm + k] = qp.upper[m_nm + k] = m_fixedReserves[k];
-    }
+    qp.lower.tail(m_n - m_nm) = m_fixedReserves;
+    qp.upper.tail(m_n - m_nm) = m_fixedReserves;
     qp.g.setZero(m_n);
     const StiffnessTarget& t = m_targets[0];
     const double sign = m_kind == Kind::RangeMin ? 1.0 : -1.0;
@@ -702,19 +696,7 @@ ImpedanceTrialResult solveImpedance(const Model& model,
     r.rangeMin.resize(nr);
     r.rangeMax.resize(nr);
     r.rangeLeastEffort.resize(nr);
-    Eigen::VectorXd reserves = least.x.tail(so->numVariables() - model.nm());
-    // actuators on bodies that move only the floating root (OpenSim's residuals FX..MZ) stay
-    // free: no muscle acts there, so they keep their least-effort values anyway, and fixing
-    // all of them would leave the root's rows without a variable (both solvers then fail)
-    for (int b = 0; b < so->numBodyActuators(); ++b) {
-      const std::vector<int> moved =
-          bodyActuatorCoordinates(model, options.problem.bodyActuators[b]);
-      const auto& root = model.rootCoordinates();
-      if (!moved.empty() && std::all_of(moved.begin(), moved.end(), [&](int j) {
-            return std::find(root.begin(), root.end(), j) != root.end();
-          }))
-        reserves[so->numReserves() + b] = std::numeric_limits<double>::quiet_NaN();
-    }
+    const Eigen::VectorXd reserves = least.x.tail(so->numVariables() - model.nm());
     for (int k = 0; k < nr; ++k) {
       StiffnessTarget st;
       st.label = options.range[k].label;

@@ -124,9 +124,8 @@ class ImpedanceProblem : public Problem {
  public:
   enum class Kind { TargetHard, TargetLeastSquares, RangeMin, RangeMax };
   /** so must outlive the problem. For Range*, targets has one entry (its value unused) and
-   * fixedReserves (nres + nbody) the controls of the reserves and body actuators (NaN: left
-   * free). Throws InputError on a target or range of the wrong size, a non-finite value or a
-   * weight <= 0. */
+   * fixedReserves (nres + nbody) the controls of the reserves and body actuators. Throws
+   * InputError on a target or range of the wrong size, a non-finite value or a weight <= 0. */
   ImpedanceProblem(const StaticOptimizationProblem& so, Kind kind,
                    std::vector<StiffnessTarget> targets, double weight = 100.0,
                    const Eigen::VectorXd& fixedReserves = Eigen::VectorXd());
