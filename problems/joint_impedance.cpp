@@ -228,9 +228,11 @@ ImpedanceProblem::ImpedanceProblem(const StaticOptimizationProblem& so, Kind kin
   if (range && m_targets.size() != 1)
     throw InputError("stiffness range: exactly one stiffness form, got " +
                      std::to_string(m_targets.size()));
-  if (range && fixedReserves.size() != so.numReserves())
+  // every control after the muscles is fixed: reserves and actuators on bodies alike
+  const int controls = so.numVariables() - so.numMuscles();
+  if (range && fixedReserves.size() != controls)
     throw InputError("stiffness range: " + std::to_string(fixedReserves.size()) +
-                     " fixed reserves, expected " + std::to_string(so.numReserves()));
+                     " fixed reserves, expected " + std::to_string(controls));
   if (kind == Kind::TargetLeastSquares && !(weight > 0.0))
     throw InputError("stiffness targets: the least-squares weight must be > 0");
   for (const StiffnessTarget& t : m_targets) {
@@ -699,7 +701,7 @@ ImpedanceTrialResult solveImpedance(const Model& model,
     r.rangeMin.resize(nr);
     r.rangeMax.resize(nr);
     r.rangeLeastEffort.resize(nr);
-    const Eigen::VectorXd reserves = least.x.tail(so->numReserves());
+    const Eigen::VectorXd reserves = least.x.tail(so->numVariables() - model.nm());
     for (int k = 0; k < nr; ++k) {
       StiffnessTarget st;
       st.label = options.range[k].label;
