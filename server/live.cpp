@@ -2,6 +2,7 @@
 #include "server/live.h"
 
 #include "capture/demo_trial.h"
+#include "model/dynamics.h"
 #include "model/errors.h"
 #include "model/kinematics.h"
 #include "model/moment_arms.h"
@@ -18,8 +19,8 @@ namespace {
 // the pelvis (about 10 kg·m²).
 constexpr double kSupportForceStiffness = 2e5, kSupportForceDamping = 7e3;    // N/m, N·s/m
 constexpr double kSupportMomentStiffness = 2e4, kSupportMomentDamping = 9e2;  // N·m/rad, N·m·s/rad
-// The EMG-tracking weight of the co-contraction term, as the effort's (w = 1)
-constexpr double kCoContractionWeight = 1.0;
+// the short-range stiffness's reach: the active tension stays within [0, 2 a A]
+constexpr double kShortRangeLimit = 1.0;
 
 }  // namespace
 
@@ -31,6 +32,9 @@ LiveOptions::LiveOptions() {
 }
 
 void LiveOptions::validate() const {
+  collision.validate();
+  if (!(stiffnessWeight > 0.0) || !std::isfinite(stiffnessWeight))
+    throw InputError("live: the stiffness targets' weight must be > 0");
   if (!(controlRate >= 100.0) || !std::isfinite(controlRate))
     throw InputError("live: the control rate must be at least 100 Hz, got " +
                      std::to_string(controlRate));
@@ -42,7 +46,11 @@ void LiveOptions::validate() const {
 
 LiveSimulation::LiveSimulation(const Model& model, const Eigen::VectorXd& qRef,
                                const LiveOptions& options)
-    : m_model(model), m_options(options), m_root(model.rootCoordinates()), m_ws(model) {
+    : m_model(model),
+      m_options(options),
+      m_root(model.rootCoordinates()),
+      m_ws(model),
+      m_jointStiffness(model, StiffnessOptions()) {
   options.validate();
   reset(qRef, options.standing);
 }
@@ -70,8 +78,16 @@ void LiveSimulation::reset(const Eigen::VectorXd& qRef, bool standing) {
     m_contact = fitGroundContact(m_model, m_ws, {feet.loads[0], feet.loads[1]}, ContactParameters())
                     .contact;
   }
+  calcPositionKinematics(m_model, m_ws, m_q, m_u);
+  calcMuscleKinematics(m_model, m_ws);
+  m_lengthRef = m_ws.muscleLength;
+  setUpStiffnessTargets();
+  if (m_options.selfCollision)
+    m_collision = std::make_unique<SelfCollision>(
+        m_model, std::vector<Eigen::VectorXd>{m_model.defaultQ(), m_qRef}, m_options.collision);
   m_so.reset();
   m_qpSolver.reset();
+  m_targetSolver.reset();
   m_reserveTau = Eigen::VectorXd::Zero(m_model.nu());
   control();
   m_aFrom = m_a;  // no ramp into the first period
@@ -80,19 +96,18 @@ void LiveSimulation::reset(const Eigen::VectorXd& qRef, bool standing) {
   ForceLaw law = [this](double t, Workspace& ws) -> Eigen::VectorXd {
     calcMuscleKinematics(m_model, ws);
     calcMuscleForceCoefficients(m_model, ws, MuscleModel::Linear, m_active, m_passive);
-    // each control step's activations and reserves are reached by a ramp over the next period
-    // (a first-order hold, one period of delay): steps in the forcing would restart BDF at
-    // order one with tiny steps a hundred times a second
     const double w = std::clamp((t - m_tControl) * m_options.controlRate, 0.0, 1.0);
-    const Eigen::VectorXd a = m_aFrom + w * (m_a - m_aFrom);
-    return muscleTorques(ws, a.cwiseProduct(m_active) + m_passive) + m_reserveFrom +
-           w * (m_reserveTau - m_reserveFrom) + supportTorques(ws);
+    const Eigen::VectorXd a = activationsAt(t);
+    return muscleTorques(ws, a.cwiseProduct(activeWithStiffness(ws, m_active)) + m_passive) +
+           m_reserveFrom + w * (m_reserveTau - m_reserveFrom) + supportTorques(ws);
   };
   LoadLaw loads = [this](double, Workspace& ws) { return currentLoads(ws, true); };
   // the stiff parts for BDF's Newton matrix: without the muscles' dampers (b, through Rᵀ b R, on
   // fingers and toes far stiffer than their inertia) Newton fails at nearly every step
-  LoadTerms terms = [this](double, Workspace& ws, Eigen::MatrixXd& K, Eigen::MatrixXd& D) {
-    addMuscleTerms(ws, K, D);
+  LoadTerms terms = [this](double t, Workspace& ws, Eigen::MatrixXd& K, Eigen::MatrixXd& D) {
+    addMuscleTerms(ws, activationsAt(t), K, D);
+    if (m_collision)
+      m_collision->addTerms(m_model, ws, m_collision->findContacts(m_model, ws), K, D);
     if (m_standing) {
       addGroundContactTerms(m_model, ws, m_contact, K, D);
       return;
@@ -123,17 +138,47 @@ void LiveSimulation::clearPush() {
 }
 
 void LiveSimulation::setStiffness(double scale) {
-  if (!(scale > 0.0) || !std::isfinite(scale))
-    throw InputError("live: the stiffness scale must be positive");
+  if (!(scale >= 1.0 && scale <= 10.0))
+    throw InputError("live: the stiffness setting must be in [1, 10], got " +
+                     std::to_string(scale));
   m_stiffness = scale;
 }
 
-void LiveSimulation::setCoContraction(double level) {
-  if (!(level >= 0.0 && level <= 1.0))
-    throw InputError("live: the co-contraction level must be in [0, 1]");
-  // the EMG term is part of the problem's structure: switching it on or off rebuilds it
-  if ((level > 0.0) != (m_coContraction > 0.0)) m_so.reset();
-  m_coContraction = level;
+void LiveSimulation::setUpStiffnessTargets() {
+  m_targetCoordinates.clear();
+  std::vector<char> crossed(m_model.nu(), 0), root(m_model.nu(), 0);
+  for (int j : m_model.crossed()) crossed[j] = 1;
+  for (int j : m_root) root[j] = 1;
+  for (int j = 0; j < m_model.nu(); ++j)
+    if (crossed[j] && !root[j] && !m_model.coordinates()[j].locked && !m_model.isDependent(j))
+      m_targetCoordinates.push_back(j);
+  // k_p M_jj: the controller's own stiffness on each joint (ws at the reference posture)
+  calcKinematics(m_model, m_ws, m_qRef, Eigen::VectorXd::Zero(m_model.nu()));
+  const Eigen::MatrixXd M = calcMassMatrix(m_model, m_ws);
+  m_controllerStiffness.resize(static_cast<Eigen::Index>(m_targetCoordinates.size()));
+  for (size_t k = 0; k < m_targetCoordinates.size(); ++k)
+    m_controllerStiffness[k] = m_options.kp * M(m_targetCoordinates[k], m_targetCoordinates[k]);
+  m_muscleStiffness = Eigen::VectorXd::Zero(m_controllerStiffness.size());
+  m_stiffnessReached = 1.0;
+}
+
+Eigen::VectorXd LiveSimulation::activationsAt(double t) const {
+  // each control step's activations are reached by a ramp over the next period (a first-order
+  // hold, one period of delay): steps in the forcing would restart BDF at order one with tiny
+  // steps a hundred times a second
+  const double w = std::clamp((t - m_tControl) * m_options.controlRate, 0.0, 1.0);
+  return m_aFrom + w * (m_a - m_aFrom);
+}
+
+Eigen::VectorXd LiveSimulation::activeWithStiffness(const Workspace& ws,
+                                                    const Eigen::VectorXd& active) const {
+  const double gamma = StiffnessOptions().shortRangeGamma;
+  const Eigen::VectorXd& lopt = m_model.muscles().optimalFiberLength;
+  Eigen::VectorXd out(active.size());
+  for (Eigen::Index i = 0; i < active.size(); ++i)
+    out[i] = active[i] * (1.0 + std::clamp(gamma * (ws.muscleLength[i] - m_lengthRef[i]) / lopt[i],
+                                           -kShortRangeLimit, kShortRangeLimit));
+  return out;
 }
 
 Eigen::VectorXd LiveSimulation::muscleTorques(const Workspace& ws, const Eigen::VectorXd& F) const {
@@ -145,15 +190,25 @@ Eigen::VectorXd LiveSimulation::muscleTorques(const Workspace& ws, const Eigen::
   return tau;
 }
 
-void LiveSimulation::addMuscleTerms(Workspace& ws, Eigen::MatrixXd& K, Eigen::MatrixXd& D) const {
+void LiveSimulation::addMuscleTerms(Workspace& ws, const Eigen::VectorXd& a, Eigen::MatrixXd& K,
+                                    Eigen::MatrixXd& D) const {
   calcMuscleKinematics(m_model, ws);
+  Eigen::VectorXd active, passive;
+  calcMuscleForceCoefficients(m_model, ws, MuscleModel::Linear, active, passive);
+  const double gamma = StiffnessOptions().shortRangeGamma;
   const Muscles& mus = m_model.muscles();
   const auto& start = m_model.crossedStart();
   const auto& crossed = m_model.crossed();
   const Eigen::VectorXd& r = ws.momentArmValues;
   for (int i = 0; i < m_model.nm(); ++i) {
-    // the paper's linear muscle: k where the spring is engaged, b always (τ = r F, l̇ = −rᵀu)
-    const double k = ws.muscleLength[i] > mus.passiveRestLength[i] ? mus.passiveStiffness[i] : 0.0;
+    // the paper's linear muscle: k where the spring is engaged, b always (τ = r F, l̇ = −rᵀu),
+    // plus the short-range stiffness within its reach
+    const double stretch =
+        gamma * (ws.muscleLength[i] - m_lengthRef[i]) / mus.optimalFiberLength[i];
+    const double k =
+        (ws.muscleLength[i] > mus.passiveRestLength[i] ? mus.passiveStiffness[i] : 0.0) +
+        (std::abs(stretch) < kShortRangeLimit ? gamma * a[i] * active[i] / mus.optimalFiberLength[i]
+                                              : 0.0);
     const double b = mus.passiveDamping[i];
     for (int e = start[i]; e < start[i + 1]; ++e) {
       for (int f = start[i]; f < start[i + 1]; ++f) {
@@ -175,10 +230,17 @@ Eigen::VectorXd LiveSimulation::supportTorques(const Workspace& ws) const {
   return tau;
 }
 
-std::vector<ExternalLoad> LiveSimulation::currentLoads(Workspace& ws, bool withPush) const {
+std::vector<ExternalLoad> LiveSimulation::currentLoads(Workspace& ws, bool disturbances,
+                                                       std::vector<SelfContact>* contacts) const {
   std::vector<ExternalLoad> loads;
   if (m_standing) loads = calcGroundContactLoads(m_model, ws, m_contact);
-  if (withPush && m_push.segment >= 0) {
+  if (disturbances && m_collision) {
+    const std::vector<SelfContact> found = m_collision->findContacts(m_model, ws);
+    SelfCollision::appendLoads(found, loads);
+    if (contacts) *contacts = found;
+  }
+  // the push last (control() reads it there)
+  if (disturbances && m_push.segment >= 0) {
     const Eigen::Vector3d p = calcPointPosition(ws, m_push.segment, m_push.p_B);
     const Eigen::Vector3d v = calcPointVelocity(m_model, ws, m_push.segment, m_push.p_B);
     Eigen::Vector3d f = m_options.pushStiffness * (m_push.target - p) - m_options.pushDamping * v;
@@ -196,16 +258,14 @@ void LiveSimulation::control() {
   const int nm = m_model.nm(), nu = m_model.nu();
   calcKinematics(m_model, m_ws, m_q, m_u);
   calcMuscleKinematics(m_model, m_ws);
-  const double kp = m_stiffness * m_options.kp, kd = std::sqrt(m_stiffness) * m_options.kd;
-  const Eigen::VectorXd udot = kp * (m_qRef - m_q) - kd * m_u;
-  // what the feet feel is known to the controller; the push is not
+  const Eigen::VectorXd udot = m_options.kp * (m_qRef - m_q) - m_options.kd * m_u;
+  // what the feet feel is known to the controller; the push and self-contact are not
   const std::vector<ExternalLoad> felt = currentLoads(m_ws, false);
   const Eigen::VectorXd support = supportTorques(m_ws);
   const Eigen::VectorXd tau = calcInverseDynamics(m_model, m_ws, udot, felt) - support;
   if (!m_so) {
-    StaticOptimizationOptions so;
-    if (m_coContraction > 0.0) so.emgWeight = kCoContractionWeight;
-    m_so = std::make_unique<StaticOptimizationProblem>(m_model, m_ws, tau, so, m_t);
+    m_so = std::make_unique<StaticOptimizationProblem>(m_model, m_ws, tau,
+                                                       StaticOptimizationOptions(), m_t);
     m_qpSolver.reset();
   } else {
     m_so->update(m_ws, tau, m_t);
@@ -213,12 +273,43 @@ void LiveSimulation::control() {
   m_aFrom = m_a;
   m_reserveFrom = m_reserveTau;
   m_tControl = m_t;
-  if (m_coContraction > 0.0) m_so->setEmgTarget(Eigen::VectorXd::Constant(nm, m_coContraction));
   m_so->calcBoxQp(m_qp);
-  const SolveResult r = m_qpSolver.solve(m_qp, true);
+  SolveResult r = m_qpSolver.solve(m_qp, true);
+  if (m_stiffness > 1.0 && r.x.size() == m_so->numVariables() && r.x.allFinite()) {
+    // the impedance problem on the same rows: least-squares stiffness targets above the
+    // least-effort muscles' own (see the file comment)
+    m_jointStiffness.update(m_ws);
+    const Eigen::VectorXd a0 = r.x.head(nm);
+    std::vector<StiffnessTarget> targets(m_targetCoordinates.size());
+    for (size_t k = 0; k < targets.size(); ++k) {
+      const int j = m_targetCoordinates[k];
+      targets[k].label = m_model.coordinates()[j].name;
+      targets[k].form = m_jointStiffness.entry(j, j);
+      targets[k].value = targets[k].form.value(a0) + (m_stiffness - 1.0) * m_controllerStiffness[k];
+    }
+    const ImpedanceProblem impedance(*m_so, ImpedanceProblem::Kind::TargetLeastSquares,
+                                     std::move(targets), m_options.stiffnessWeight);
+    impedance.calcBoxQp(m_targetQp);
+    const SolveResult t = m_targetSolver.solve(m_targetQp, true);
+    if (t.usable() && t.x.size() >= m_so->numVariables() && t.x.allFinite()) {
+      r = t;
+      r.x.conservativeResize(m_so->numVariables());
+    }
+    double achieved = 0.0, wanted = 0.0;
+    for (size_t k = 0; k < impedance.targets().size(); ++k) {
+      m_muscleStiffness[k] = impedance.targets()[k].form.value(r.x.head(nm));
+      achieved += m_muscleStiffness[k];
+      wanted += impedance.targets()[k].value;
+    }
+    m_stiffnessReached = wanted > 0 ? achieved / wanted : 1.0;
+  } else {
+    m_stiffnessReached = 1.0;
+  }
   if (r.x.size() == m_so->numVariables() && r.x.allFinite()) {
     m_a = r.x.head(nm);
-    m_forces = m_so->calcMuscleForces(r.x);
+    // the tensions as the force law makes them here (the short-range term included)
+    m_forces =
+        m_a.cwiseProduct(activeWithStiffness(m_ws, m_so->activeForce())) + m_so->passiveForce();
     const Eigen::VectorXd reserves = m_so->calcReserveForces(r.x);
     m_reserveTau.setZero(nu);
     for (int k = 0; k < m_so->numReserves(); ++k)
@@ -244,7 +335,7 @@ void LiveSimulation::control() {
   m_helpForce = f.norm();
   m_helpMoment = m.norm();
 
-  m_loads = currentLoads(m_ws, true);
+  m_loads = currentLoads(m_ws, true, &m_selfContacts);
   m_resisting.clear();
   if (m_push.segment >= 0 && !m_loads.empty()) {
     // the push's generalised force off the root; a muscle resists when its torque opposes it

@@ -2,6 +2,7 @@
 #include "server/scene.h"
 
 #include "model/kinematics.h"
+#include "model/self_collision.h"
 
 #include <Eigen/Geometry>
 
@@ -61,15 +62,9 @@ nlohmann::json makeModelJson(const Model& model) {
   for (size_t s = 0; s < model.segments().size(); ++s) {
     const Segment& seg = model.segments()[s];
     json outline = json::array();
-    double length = 0.0;
-    for (size_t k = 0; k < seg.geometry.size(); ++k) {
-      outline.push_back({seg.geometry[k][0], seg.geometry[k][1], seg.geometry[k][2]});
-      if (k > 0) length += (seg.geometry[k] - seg.geometry[k - 1]).norm();
-    }
-    // a cylinder of water with the segment's mass over its outline's length, within what
-    // reads on screen (fingers to trunk)
-    const double radius =
-        length > 0 ? std::clamp(std::sqrt(seg.mass / (1000.0 * M_PI * length)), 0.004, 0.07) : 0.01;
+    for (const Eigen::Vector3d& p : seg.geometry) outline.push_back({p[0], p[1], p[2]});
+    // the capsules self-collision uses: what is drawn is what collides
+    const double radius = calcSegmentRadius(seg);
     json com = {seg.com[0], seg.com[1], seg.com[2]};
     j["segments"].push_back({{"name", seg.name},
                              {"parent", model.parentSegment()[s]},

@@ -139,7 +139,7 @@ std::string Session::apply(const nlohmann::json& c) {
   } else if (type == "inspect") {
     return inspectMuscle(text(c, "muscle"));
   } else if (type == "push" || type == "release" || type == "support" || type == "stiffness" ||
-             type == "cocontraction" || type == "reset_live") {
+             type == "reset_live") {
     if (m_mode != "live" || !m_live) throw InputError("'" + type + "' needs live mode");
     if (type == "push") {
       const std::string name = text(c, "segment");
@@ -156,8 +156,6 @@ std::string Session::apply(const nlohmann::json& c) {
       m_live->reset(m_pose, mode == "standing");
     } else if (type == "stiffness") {
       m_live->setStiffness(number(c, "value"));
-    } else if (type == "cocontraction") {
-      m_live->setCoContraction(number(c, "value"));
     } else {
       m_live->clearPush();
       m_live->reset(m_pose, m_live->standing());
@@ -227,7 +225,8 @@ std::string Session::makeFrame(double wallSeconds) {
               ",\"weight\":" + num(m_model.totalMass() * m_model.gravity().norm()) +
               ",\"support\":\"" + (m_live->standing() ? "standing" : "pelvis_fixed") +
               "\",\"stiffness\":" + num(m_live->stiffness()) +
-              ",\"cocontraction\":" + num(m_live->coContraction()) +
+              ",\"stiffness_reached\":" + num(m_live->stiffnessReached()) +
+              ",\"self_contacts\":" + std::to_string(m_live->selfContacts().size()) +
               ",\"pushing\":" + boolText(m_live->pushing()) + ",\"resisting\":" + resisting +
               ",\"q_ref\":" + toJsonArray(m_live->qRef());
     if (!ok) v.extra += ",\"error\":" + nlohmann::json(m_live->lastError()).dump();

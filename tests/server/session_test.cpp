@@ -9,6 +9,7 @@
 #include "model/errors.h"
 #include "model/kinematics.h"
 #include "model/model_yaml.h"
+#include "model/moment_arms.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -178,23 +179,65 @@ TEST(LiveSimulation, HoldsThePostureGivesWayToAPushAndRecovers) {
     during += live.activations()[i];
   }
   EXPECT_GT(during, before + 0.01);
-  // a stiffer posture controller gives way less to the same push
-  LiveSimulation stiff(*model, qRef, LiveOptions());
-  stiff.setStiffness(4.0);
-  stiff.setPush(push);
-  ASSERT_TRUE(stiff.advance(1.0)) << stiff.lastError();
-  EXPECT_LT((stiff.q() - qRef).cwiseAbs().maxCoeff(), 0.6 * deflection);
   // released, the posture returns within a second
   live.clearPush();
   ASSERT_TRUE(live.advance(1.0));
   EXPECT_LT((live.q() - qRef).cwiseAbs().maxCoeff(), 2e-2);
   EXPECT_GT(live.realTimeFactor(), 0.0);
-  // co-contraction: the same posture held with more activation in every muscle
-  const double relaxed = live.activations().mean();
-  live.setCoContraction(0.2);
-  ASSERT_TRUE(live.advance(0.5)) << live.lastError();
-  EXPECT_GT(live.activations().mean(), relaxed + 0.05);
-  EXPECT_LT((live.q() - qRef).cwiseAbs().maxCoeff(), 2e-2);
+}
+
+// The stiffness setting solves the impedance problem at every control step: at rest the same
+// posture is held by the same torques (5 %) from more activation (co-contraction, the muscles'
+// own K_q within 10 % of the targets), and the same push deflects the arm less (s = 4 adds three
+// times k_p M to the elbow's own K_q: its peak deflection drops by 45 %; asserted: 30 %).
+TEST(LiveSimulation, StiffnessFromTheImpedanceProblemDeflectsTheArmLess) {
+  const auto model = arm();
+  Eigen::VectorXd qRef = model->defaultQ();
+  qRef[0] = 0.3;
+  qRef[1] = 1.2;
+  LiveSimulation soft(*model, qRef, LiveOptions()), stiff(*model, qRef, LiveOptions());
+  stiff.setStiffness(4.0);
+  ASSERT_TRUE(soft.advance(0.5)) << soft.lastError();
+  ASSERT_TRUE(stiff.advance(0.5)) << stiff.lastError();
+  // at rest: the same posture and joint torques, more activation, stiffer muscles
+  EXPECT_LT((stiff.q() - qRef).cwiseAbs().maxCoeff(), 2e-2);
+  Workspace ws(*model);
+  auto torques = [&](const LiveSimulation& live) {
+    calcPositionKinematics(*model, ws, live.q(), Eigen::VectorXd::Zero(model->nu()));
+    calcMuscleKinematics(*model, ws);
+    Eigen::VectorXd tau = Eigen::VectorXd::Zero(model->nu());
+    for (int i = 0; i < model->nm(); ++i)
+      for (int e = model->crossedStart()[i]; e < model->crossedStart()[i + 1]; ++e)
+        tau[model->crossed()[e]] += ws.momentArmValues[e] * live.forces()[i];
+    return tau;
+  };
+  const Eigen::VectorXd tauSoft = torques(soft), tauStiff = torques(stiff);
+  EXPECT_LT((tauStiff - tauSoft).cwiseAbs().maxCoeff(), 0.05 * tauSoft.cwiseAbs().maxCoeff() + 0.1)
+      << "soft " << tauSoft.transpose() << "\nstiff " << tauStiff.transpose();
+  EXPECT_GT(stiff.activations().sum(), 1.5 * soft.activations().sum());
+  EXPECT_GT(stiff.stiffnessReached(), 0.9);
+  ASSERT_EQ(stiff.stiffnessCoordinates().size(), 2u);
+  // the same push: 10 cm down at the forearm's far end
+  const int forearm = model->findSegment("forearm");
+  calcPositionKinematics(*model, ws, qRef, Eigen::VectorXd::Zero(model->nu()));
+  Push push;
+  push.segment = forearm;
+  push.p_B = Eigen::Vector3d(0, -0.25, 0);
+  push.target = calcPointPosition(ws, forearm, push.p_B) + Eigen::Vector3d(0, -0.1, 0);
+  soft.setPush(push);
+  stiff.setPush(push);
+  // the pushed arm swings about its deflected posture (the cursor's spring against the
+  // controller's 10 ms delay): compare the largest deflection over the pushed second
+  double softDeflection = 0.0, stiffDeflection = 0.0;
+  for (int k = 0; k < 50; ++k) {
+    ASSERT_TRUE(soft.advance(0.02)) << soft.lastError();
+    ASSERT_TRUE(stiff.advance(0.02)) << stiff.lastError();
+    softDeflection = std::max(softDeflection, (soft.q() - qRef).cwiseAbs().maxCoeff());
+    stiffDeflection = std::max(stiffDeflection, (stiff.q() - qRef).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(softDeflection, 0.1);
+  EXPECT_LT(stiffDeflection, 0.7 * softDeflection);
+  EXPECT_THROW(stiff.setStiffness(0.5), InputError);
 }
 
 }  // namespace
