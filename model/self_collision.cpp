@@ -10,6 +10,10 @@
 namespace sinew {
 namespace {
 
+// added to a touching pair's reference overlap: the fraction of a millimetre a held posture
+// drifts (and rounding at the reference itself) does not press
+constexpr double kAllowanceMargin = 1e-3;  // m
+
 /** Closest points P = p0 + s (p1 − p0) and Q = q0 + t (q1 − q0), s, t in [0, 1], of two line
  * pieces. Minimising |P − Q|² in s for a t gives s = (b t − c) / a and in t for an s
  * t = (b s + f) / e (a = d1·d1, e = d2·d2, b = d1·d2, c = d1·r, f = d2·r, r = p0 − q0); the
@@ -89,6 +93,7 @@ SelfCollision::SelfCollision(const Model& model, const std::vector<Eigen::Vector
       bound.radius = std::max(bound.radius, (p - bound.centre).norm() + radius);
   }
   m_may.assign(static_cast<size_t>(m_ns) * m_ns, 0);
+  m_allowance.assign(m_capsules.size() * m_capsules.size(), 0.0);
   for (int a = 0; a < m_ns; ++a) {
     for (int b = a + 1; b < m_ns; ++b) {
       if (!m_bounds[a].count || !m_bounds[b].count) continue;
@@ -114,8 +119,14 @@ SelfCollision::SelfCollision(const Model& model, const std::vector<Eigen::Vector
       for (int b = a + 1; b < m_ns; ++b) {
         if (!m_may[a * m_ns + b]) continue;
         overlaps.clear();
-        collide(a, b, end, overlaps);
-        if (!overlaps.empty()) m_may[a * m_ns + b] = m_may[b * m_ns + a] = 0;
+        collide(a, b, end, true, overlaps);
+        const double thinner =
+            std::min(m_capsules[m_bounds[a].first].radius, m_capsules[m_bounds[b].first].radius);
+        for (const SelfContact& c : overlaps) {
+          if (c.depth > 0.5 * thinner) m_may[a * m_ns + b] = m_may[b * m_ns + a] = 0;
+          double& allowance = m_allowance[c.capsuleA * m_capsules.size() + c.capsuleB];
+          allowance = std::max(allowance, c.depth + kAllowanceMargin);
+        }
       }
     }
   }
@@ -130,7 +141,7 @@ bool SelfCollision::mayCollide(int segmentA, int segmentB) const {
   return m_may[segmentA * m_ns + segmentB] != 0;
 }
 
-void SelfCollision::collide(int a, int b, const std::vector<Eigen::Vector3d>& end,
+void SelfCollision::collide(int a, int b, const std::vector<Eigen::Vector3d>& end, bool raw,
                             std::vector<SelfContact>& out) const {
   const Bound &A = m_bounds[a], &B = m_bounds[b];
   for (int i = A.first; i < A.first + A.count; ++i) {
@@ -139,7 +150,7 @@ void SelfCollision::collide(int a, int b, const std::vector<Eigen::Vector3d>& en
       closestPoints(end[2 * i], end[2 * i + 1], end[2 * j], end[2 * j + 1], P, Q);
       const double d = (P - Q).norm();
       const double ra = m_capsules[i].radius, rb = m_capsules[j].radius;
-      const double depth = ra + rb - d;
+      const double depth = ra + rb - d - (raw ? 0.0 : m_allowance[i * m_capsules.size() + j]);
       if (depth <= 0.0) continue;
       SelfContact c;
       c.segmentA = a;
@@ -148,6 +159,8 @@ void SelfCollision::collide(int a, int b, const std::vector<Eigen::Vector3d>& en
       // axes that cross (d = 0) have no closest direction: any will do
       c.normal = d > 1e-9 ? Eigen::Vector3d((P - Q) / d) : Eigen::Vector3d::UnitX();
       c.point = 0.5 * ((P - ra * c.normal) + (Q + rb * c.normal));
+      c.capsuleA = i;
+      c.capsuleB = j;
       out.push_back(c);
     }
   }
@@ -179,7 +192,8 @@ std::vector<std::pair<int, int>> SelfCollision::broadPhase(const Workspace& ws) 
       if (centre[b][axis] - m_bounds[b].radius > top) break;
       if (!m_may[a * m_ns + b]) continue;
       const double r = m_bounds[a].radius + m_bounds[b].radius;
-      if ((centre[a] - centre[b]).squaredNorm() < r * r) pairs.emplace_back(a, b);
+      if ((centre[a] - centre[b]).squaredNorm() < r * r)
+        pairs.emplace_back(std::min(a, b), std::max(a, b));
     }
   }
   return pairs;
@@ -201,7 +215,7 @@ std::vector<SelfContact> SelfCollision::findContacts(const Model& model,
         end[2 * c + 1] = calcPointPosition(ws, s, m_capsules[c].b);
       }
     }
-    collide(a, b, end, contacts);
+    collide(a, b, end, false, contacts);
   }
   const double k = m_parameters.stiffness, damping = m_parameters.dissipation;
   for (SelfContact& c : contacts) {

@@ -7,12 +7,15 @@
 // the force starts from zero at touch (the linear form of Hunt & Crossley 1975), applied equal and
 // opposite to both segments at the middle of the overlap.
 // Pairs that never collide: segments carried by the same Simbody body (welded), a segment and its
-// parent across a joint (they meet at the joint by construction), and pairs that already overlap
-// at any of the reference postures given (neighbouring vertebrae, ribs, fingers, the scapula on the
-// thorax: their outlines touch where the model's soft tissue is, so a force there would only hold
-// the posture apart). Broad phase: a bounding sphere per segment, sorted along the axis over which
-// the spheres spread most (sweep and prune), so only segments whose spheres overlap reach the
-// capsule test. Units N, m, s.
+// parent across a joint (they meet at the joint by construction), and pairs whose capsules are
+// one inside the other at any of the reference postures given, deeper than half the thinner
+// radius (neighbouring vertebrae, fingers, the scapula on the thorax: their outlines meet where
+// the model's soft tissue is, so a force there would only hold the posture apart). A capsule pair
+// that only grazes at a reference posture keeps that
+// overlap (plus 1 mm) as an allowance: it pushes once pressed in deeper, so there is no force at
+// the reference postures and pressing those two together still pushes. Broad phase: a bounding
+// sphere per segment, sorted along the axis over which the spheres spread most (sweep and prune),
+// so only segments whose spheres overlap reach the capsule test. Units N, m, s.
 #pragma once
 
 #include "model/dynamics.h"
@@ -40,8 +43,9 @@ struct SelfContact {
   int segmentA = -1, segmentB = -1;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();   ///< ground, the middle of the overlap
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  ///< ground, unit, from B towards A
-  double depth = 0.0;                                ///< δ, m (> 0)
-  double force = 0.0;                                ///< f, N, on A along normal (B gets −f)
+  double depth = 0.0;                ///< δ, m (> 0), beyond the capsule pair's allowance
+  double force = 0.0;                ///< f, N, on A along normal (B gets −f)
+  int capsuleA = -1, capsuleB = -1;  ///< which of the segments' capsules
 };
 
 class SelfCollision {
@@ -80,16 +84,18 @@ class SelfCollision {
     double radius;
     int first, count;  // its capsules in m_capsules
   };
-  /** Overlaps between the capsules of segments a and b (ground positions in end); no velocities. */
-  void collide(int a, int b, const std::vector<Eigen::Vector3d>& end,
+  /** Overlaps between the capsules of segments a and b (ground positions in end) beyond their
+   * allowance (or all of it, raw); no velocities. */
+  void collide(int a, int b, const std::vector<Eigen::Vector3d>& end, bool raw,
                std::vector<SelfContact>& out) const;
   /** Segment pairs whose bounding spheres overlap at the Workspace's pose (sweep and prune). */
   std::vector<std::pair<int, int>> broadPhase(const Workspace& ws) const;
 
   SelfCollisionParameters m_parameters;
   std::vector<Capsule> m_capsules;
-  std::vector<Bound> m_bounds;  // (segments); count 0 without an outline
-  std::vector<char> m_may;      // (segments x segments) pairs that may collide
+  std::vector<Bound> m_bounds;      // (segments); count 0 without an outline
+  std::vector<char> m_may;          // (segments x segments) pairs that may collide
+  std::vector<double> m_allowance;  // (capsules x capsules) overlap at the reference postures, m
   int m_ns = 0;
 };
 

@@ -247,6 +247,9 @@ function onFrame(f) {
     $('help').textContent = `non-muscle help: reserves ${(100 * f.help_share).toFixed(1)} % of the joint torques; ` +
       `${f.support === 'standing' ? 'balance help on the root' : 'pelvis support'} ${f.help_force.toFixed(0)} N ` +
       `(${(100 * f.help_force / f.weight).toFixed(0)} % of body weight), ${f.help_moment.toFixed(1)} N·m`;
+    $('stiffness-reached').textContent = f.stiffness > 1
+      ? `muscles reach ${(100 * f.stiffness_reached).toFixed(0)} % of the stiffness asked for` : 'least effort (no co-contraction)';
+    $('contacts').textContent = `self-collision: ${f.self_contacts} segment contact${f.self_contacts === 1 ? '' : 's'}`;
     if (f.error) status(f.error, true);
   }
   // slider positions follow the shown pose, a few times a second
@@ -404,13 +407,9 @@ $('timeline').addEventListener('change', () => { S.scrubbing = false; });
 $('support').addEventListener('change', () => send({ type: 'support', mode: $('support').value }));
 $('reset-live').addEventListener('click', () => send({ type: 'reset_live' }));
 $('stiffness').addEventListener('input', () => {
-  const s = Math.pow(2, +$('stiffness').value);
-  $('stiffness-value').textContent = s.toFixed(2);
+  const s = +$('stiffness').value;
+  $('stiffness-value').textContent = s.toFixed(1);
   send({ type: 'stiffness', value: s });
-});
-$('cocontraction').addEventListener('input', () => {
-  $('cocontraction-value').textContent = (+$('cocontraction').value).toFixed(2);
-  send({ type: 'cocontraction', value: +$('cocontraction').value });
 });
 ['show-bones', 'show-muscles', 'show-loads'].forEach((id) => $(id).addEventListener('change', applyVisibility));
 $('toggle-pose').addEventListener('click', () => {

@@ -1,14 +1,16 @@
 // self_collision_test.cpp: capsule contact between a model's own segments.
 // - A rod on a slider beside a post welded to ground: the overlap of their capsules has the depth
 //   of the closed form r_a + r_b − d, the force k δ at rest, equal and opposite loads; a parent
-//   and its child across a joint never collide, nor do pairs that overlap at a reference posture.
+//   and its child across a joint never collide, nor do capsules one inside the other at a
+//   reference posture; touching there, only pressing deeper pushes.
 // - The Newton terms equal finite differences of the contact's generalised force over q and u
 //   (1e-6 relative: the force is smooth inside the overlap, central differences at h = 1e-7).
 // - Driven into the post by a constant 300 N, the rod stops penetrating within the stated depth:
 //   it settles at δ = f / k (1 cm, to 2 %) and never goes beyond 1.2 cm on the way (the damper
 //   takes most of the overshoot).
-// - wholebody: no contact at the default posture, neighbours across joints excluded, the hands
-//   free to touch the thighs and the trunk.
+// - wholebody: no contact at the default posture, neighbours across joints excluded (and the
+//   hanging hand, inside its thigh's capsule there), the hands free to touch the other thigh, the
+//   trunk and each other.
 #include "model/self_collision.h"
 
 #include "model/errors.h"
@@ -18,6 +20,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace sinew {
@@ -99,9 +102,25 @@ TEST(SelfCollision, CapsulesOverlapByTheClosedFormAndPushApart) {
       collision.findContacts(*model, ws)[0].force,
       collision.parameters().stiffness * c.depth * (1.0 + collision.parameters().dissipation * 0.2),
       1e-9);
-  // a pair overlapping at a reference posture never collides
-  const SelfCollision fromHere(*model, {model->defaultQ(), q});
-  EXPECT_FALSE(fromHere.mayCollide(0, 1));
+  // touching at a reference posture: that overlap is allowed, pressing deeper pushes
+  u[0] = 0.0;
+  const SelfCollision touching(*model, {model->defaultQ(), q});
+  EXPECT_TRUE(touching.mayCollide(0, 1));
+  calcKinematics(*model, ws, q, u);
+  EXPECT_TRUE(touching.findContacts(*model, ws).empty());
+  q[0] = 0.04;
+  calcKinematics(*model, ws, q, u);
+  // (the stub on the rod's top reaches the post too, with no allowance)
+  const std::vector<SelfContact> pressed = touching.findContacts(*model, ws);
+  ASSERT_EQ(pressed.size(), 2u);
+  const auto rodOnPost = std::find_if(pressed.begin(), pressed.end(),
+                                      [](const SelfContact& c) { return c.segmentB == 1; });
+  ASSERT_NE(rodOnPost, pressed.end());
+  EXPECT_NEAR(rodOnPost->depth, 0.01 - 1e-3, 1e-12);  // beyond the overlap there plus 1 mm
+  // one inside the other (4 cm, more than half a radius): never collides
+  q[0] = 0.02;
+  const SelfCollision inside(*model, {q});
+  EXPECT_FALSE(inside.mayCollide(0, 1));
   EXPECT_THROW(SelfCollision(*model, {Eigen::VectorXd::Zero(1)}), InputError);
   SelfCollisionParameters bad;
   bad.stiffness = 0.0;
@@ -186,8 +205,11 @@ TEST(SelfCollision, WholebodyHasNoContactAtItsDefaultPosture) {
   EXPECT_FALSE(collision.mayCollide(seg("humerus_r"), seg("ulna_r")));
   EXPECT_FALSE(collision.mayCollide(seg("l3"), seg("l4")));
   EXPECT_FALSE(collision.mayCollide(seg("femur_r"), seg("tibia_r")));
-  EXPECT_TRUE(collision.mayCollide(seg("carpus_r"), seg("femur_r")));
-  EXPECT_TRUE(collision.mayCollide(seg("ulna_r"), seg("pelvis")));
+  // the hanging hand is 1 cm inside its thigh's 7 cm capsule: one inside the other
+  EXPECT_FALSE(collision.mayCollide(seg("carpus_r"), seg("femur_r")));
+  EXPECT_TRUE(collision.mayCollide(seg("carpus_r"), seg("femur_l")));
+  EXPECT_TRUE(collision.mayCollide(seg("carpus_r"), seg("thorax")));
+  EXPECT_TRUE(collision.mayCollide(seg("carpus_r"), seg("carpus_l")));
   EXPECT_TRUE(collision.mayCollide(seg("femur_r"), seg("femur_l")));
   EXPECT_GT(collision.numPairs(), 1000);
 }

@@ -240,5 +240,28 @@ TEST(LiveSimulation, StiffnessFromTheImpedanceProblemDeflectsTheArmLess) {
   EXPECT_THROW(stiff.setStiffness(0.5), InputError);
 }
 
+// Whole body, pelvis fixed, with self-collision on (its pairs and allowances from the reference
+// posture, where the hands hang against the thighs): held at rest, no segment presses on another.
+// How far segments driven into each other penetrate: tests/model/self_collision_test.cpp.
+TEST(LiveSimulation, NoSelfContactForceAtTheReferencePosture) {
+  const auto model = loadModel("wholebody");
+  LiveSimulation live(*model, model->defaultQ(), LiveOptions());
+  ASSERT_NE(live.selfCollision(), nullptr);
+  EXPECT_GT(live.selfCollision()->numPairs(), 1000);
+  for (int k = 0; k < 10; ++k) {
+    ASSERT_TRUE(live.advance(0.02)) << live.lastError();
+    EXPECT_TRUE(live.selfContacts().empty()) << "at rest, t = " << live.time();
+  }
+  // the same posture without the allowance: the hands do overlap the thighs there
+  const SelfCollision raw(*model, {});
+  Workspace ws(*model);
+  calcKinematics(*model, ws, live.q(), live.u());
+  const int hand = model->findSegment("carpus_r"), thigh = model->findSegment("femur_r");
+  bool handOnThigh = false;
+  for (const SelfContact& c : raw.findContacts(*model, ws))
+    handOnThigh = handOnThigh || (c.segmentA == hand && c.segmentB == thigh);
+  EXPECT_TRUE(handOnThigh);
+}
+
 }  // namespace
 }  // namespace sinew
