@@ -63,8 +63,10 @@ double calcSegmentRadius(const Segment& segment) {
 
 void SelfCollisionParameters::validate() const {
   if (!(std::isfinite(stiffness) && stiffness > 0.0) ||
-      !(std::isfinite(dissipation) && dissipation >= 0.0))
-    throw InputError("self-collision: the stiffness must be > 0 and the dissipation >= 0");
+      !(std::isfinite(dissipation) && dissipation >= 0.0) ||
+      !(std::isfinite(minimumMass) && minimumMass >= 0.0))
+    throw InputError(
+        "self-collision: the stiffness must be > 0, the dissipation and minimum mass >= 0");
 }
 
 SelfCollision::SelfCollision(const Model& model, const std::vector<Eigen::VectorXd>& postures,
@@ -77,7 +79,7 @@ SelfCollision::SelfCollision(const Model& model, const std::vector<Eigen::Vector
     const double radius = calcSegmentRadius(seg);
     Bound& bound = m_bounds[s];
     bound.first = static_cast<int>(m_capsules.size());
-    for (size_t k = 1; k < seg.geometry.size(); ++k) {
+    for (size_t k = 1; seg.mass >= m_parameters.minimumMass && k < seg.geometry.size(); ++k) {
       // a piece of zero length (a closed outline's last point) is a sphere, kept
       m_capsules.push_back({s, seg.geometry[k - 1], seg.geometry[k], radius});
     }

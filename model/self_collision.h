@@ -11,11 +11,11 @@
 // one inside the other at any of the reference postures given, deeper than half the thinner
 // radius (neighbouring vertebrae, fingers, the scapula on the thorax: their outlines meet where
 // the model's soft tissue is, so a force there would only hold the posture apart). A capsule pair
-// that only grazes at a reference posture keeps that
-// overlap (plus 1 mm) as an allowance: it pushes once pressed in deeper, so there is no force at
-// the reference postures and pressing those two together still pushes. Broad phase: a bounding
-// sphere per segment, sorted along the axis over which the spheres spread most (sweep and prune),
-// so only segments whose spheres overlap reach the capsule test. Units N, m, s.
+// that only grazes at a reference posture keeps that overlap (plus 1 mm) as an allowance: it
+// pushes once pressed in deeper, so there is no force at the reference postures and pressing the
+// two together still pushes. Broad phase: a bounding sphere per segment, sorted along the axis over
+// which the spheres spread most (sweep and prune), so only segments whose spheres overlap reach the
+// capsule test. Units N, m, s.
 #pragma once
 
 #include "model/dynamics.h"
@@ -34,7 +34,12 @@ double calcSegmentRadius(const Segment& segment);
 struct SelfCollisionParameters {
   double stiffness = 3e4;    ///< k, N/m
   double dissipation = 2.0;  ///< c, s/m
-  /** InputError on a stiffness <= 0 or a dissipation < 0 (or not finite). */
+  /** Segments lighter than this have no capsules (wholebody: the phalanges, metacarpals and
+   * small foot bones; the carpus, toes and heel keep theirs): on 3e4 N/m a 10 g phalanx rings at
+   * 280 Hz, which would make a hand brushing the thigh the stiffest part of the system (three
+   * times the CVODES steps of the pushed body in live_bench) for a force that moves nothing. */
+  double minimumMass = 0.05;  ///< kg
+  /** InputError on a stiffness <= 0, a dissipation or minimum mass < 0 (or not finite). */
   void validate() const;
 };
 

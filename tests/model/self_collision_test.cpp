@@ -122,6 +122,12 @@ TEST(SelfCollision, CapsulesOverlapByTheClosedFormAndPushApart) {
   const SelfCollision inside(*model, {q});
   EXPECT_FALSE(inside.mayCollide(0, 1));
   EXPECT_THROW(SelfCollision(*model, {Eigen::VectorXd::Zero(1)}), InputError);
+  // segments under the minimum mass have no capsules
+  SelfCollisionParameters heavy;
+  heavy.minimumMass = 0.5;
+  const SelfCollision withoutStub(*model, {model->defaultQ()}, heavy);
+  EXPECT_EQ(withoutStub.numCapsules(), 2);
+  EXPECT_FALSE(withoutStub.mayCollide(0, 2));
   SelfCollisionParameters bad;
   bad.stiffness = 0.0;
   EXPECT_THROW(SelfCollision(*model, {}, bad), InputError);
@@ -211,6 +217,7 @@ TEST(SelfCollision, WholebodyHasNoContactAtItsDefaultPosture) {
   EXPECT_TRUE(collision.mayCollide(seg("carpus_r"), seg("thorax")));
   EXPECT_TRUE(collision.mayCollide(seg("carpus_r"), seg("carpus_l")));
   EXPECT_TRUE(collision.mayCollide(seg("femur_r"), seg("femur_l")));
+  EXPECT_FALSE(collision.mayCollide(seg("distal_phalanx_2_r"), seg("femur_l")));  // 6 g
   EXPECT_GT(collision.numPairs(), 1000);
 }
 

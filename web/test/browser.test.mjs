@@ -2,7 +2,8 @@
 // puppeteer-core, WebGL by SwiftShader). Replays a reconstruct output of the demo trial, scrubs it
 // and checks the drawn pose against the files; poses the model with a slider; pushes the body
 // in live mode and checks that it gives way, that the muscles resisting the push activate more,
-// and that the posture comes back. Writes one screenshot per mode to results/viewer/.
+// and that the posture comes back; the stiffness slider co-contracts. Writes one screenshot per
+// mode to results/viewer/.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
@@ -186,6 +187,16 @@ test('live mode: a push on the hand deflects the arm, resisting muscles activate
     `posture back in ${back[0] - done[released][0]} s (released at ${done[released][0]} s)`);
   const last = await frame();
   assert.ok(last.rtf > 0, 'the page is told the real-time factor');
+  // the stiffness slider: the impedance problem co-contracts, the torques (so the pose) unchanged
+  await page.evaluate(() => { const s = document.getElementById('stiffness'); s.value = '3'; s.dispatchEvent(new Event('input')); });
+  const stiff = await waitFrame((t) => { const f = window.sinew.frame; return f.stiffness === 3 && f.t > t + 0.3 ? f : null; }, last.t, 60000);
+  const sum = (f) => f.act.reduce((a, b) => a + b, 0);
+  assert.ok(sum(stiff) > 1.2 * sum(last), `more activation at stiffness 3 (${sum(last)} -> ${sum(stiff)})`);
+  assert.ok(stiff.stiffness_reached > 0.5, `the muscles reach the stiffness asked for (${stiff.stiffness_reached})`);
+  const reached = await page.evaluate(() => document.getElementById('stiffness-reached').textContent);
+  assert.match(reached, /muscles reach \d+ % of the stiffness asked for/);
+  assert.equal(stiff.self_contacts, 0, 'no segment presses on another at rest');
+  await page.evaluate(() => { const s = document.getElementById('stiffness'); s.value = '1'; s.dispatchEvent(new Event('input')); });
 });
 
 test('live mode standing: the body stands on the floor, the help it needs is shown', async () => {
