@@ -266,6 +266,20 @@ ImpedanceProblem::ImpedanceProblem(const StaticOptimizationProblem& so, Kind kin
   }
 }
 
+void ImpedanceProblem::updateTargets(std::vector<StiffnessTarget> targets) {
+  if (targets.size() != m_targets.size())
+    throw InputError("stiffness targets: " + std::to_string(targets.size()) + " for a problem of " +
+                     std::to_string(m_targets.size()));
+  for (size_t t = 0; t < targets.size(); ++t) {
+    const StiffnessTarget& n = targets[t];
+    if (n.form.support != m_targets[t].form.support || n.form.coeff.size() != m_nm ||
+        !std::isfinite(n.value) || !std::isfinite(n.form.constant))
+      throw InputError("stiffness target '" + n.label +
+                       "': another support, a bad size or a non-finite value");
+  }
+  m_targets = std::move(targets);
+}
+
 void ImpedanceProblem::boundsImpl(VecRef xl, VecRef xu, VecRef cl, VecRef cu) const {
   m_so.bounds(xl, xu, cl.head(m_mSo), cu.head(m_mSo));
   if (m_kind == Kind::RangeMin || m_kind == Kind::RangeMax) {

@@ -131,6 +131,10 @@ class ImpedanceProblem : public Problem {
                    const Eigen::VectorXd& fixedReserves = Eigen::VectorXd());
   Kind kind() const { return m_kind; }
   const std::vector<StiffnessTarget>& targets() const { return m_targets; }
+  /** The next frame's targets (after so.update): new forms and values on the same supports, so
+   * the structure stays (building it is most of a live control step's cost). InputError when
+   * the count, a support or a value does not fit. */
+  void updateTargets(std::vector<StiffnessTarget> targets);
   /** Fills qp with this problem as BoxQp data (needs p = 2, InputError otherwise). Hard: the SO
    * rows plus one row (form_t(a) − v_t)/s_t = 0 per target. Least squares: one free variable e_t
    * per target (x = [a; c; e], its first numVariables() entries are this problem's x) with

@@ -123,9 +123,28 @@ def bench(out):
         print()
         if name == "impedance_bench":
             impedance_ratios(medians or rows)
+        if name == "live_bench":
+            live_note(medians or rows, load, ctx.get("num_cpus"))
     so = os.path.join(out, "static_optimization_bench.json")
     if os.path.exists(so):
         scaling(so)
+
+
+def live_note(rows, load, cpus):
+    """Real-time factors of live_bench by wall and by CPU time, and the share of a core the run
+    got (CPU / wall time): the issue's target is >= 1 on one core, which a core shared with other
+    work cannot show in wall time."""
+    lines = []
+    for b in rows:
+        if "cpu_real_time_factor" not in b:
+            continue
+        lines.append(f"{b.get('run_name', b['name']).replace('BM_Live/', '').replace('/iterations:3', '')}: "
+                     f"{b['real_time_factor']:.2f} wall, {b['cpu_real_time_factor']:.2f} CPU "
+                     f"({100 * b['cpu_time'] / b['real_time']:.0f} % of a core)")
+    if lines:
+        busy = f" at load average {load[0]:.1f} on {cpus} CPUs" if load else ""
+        print(f"Real-time factors (simulated s per wall s, per CPU s of the thread; target ≥ 1 on one "
+              f"core), with the share of the pinned core the run got{busy}: " + "; ".join(lines) + ".\n")
 
 
 def impedance_ratios(rows):

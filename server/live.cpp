@@ -85,6 +85,7 @@ void LiveSimulation::reset(const Eigen::VectorXd& qRef, bool standing) {
   if (m_options.selfCollision)
     m_collision = std::make_unique<SelfCollision>(
         m_model, std::vector<Eigen::VectorXd>{m_model.defaultQ(), m_qRef}, m_options.collision);
+  m_impedance.reset();
   m_so.reset();
   m_qpSolver.reset();
   m_targetSolver.reset();
@@ -264,6 +265,7 @@ void LiveSimulation::control() {
   const Eigen::VectorXd support = supportTorques(m_ws);
   const Eigen::VectorXd tau = calcInverseDynamics(m_model, m_ws, udot, felt) - support;
   if (!m_so) {
+    m_impedance.reset();  // it refers to the problem replaced here
     m_so = std::make_unique<StaticOptimizationProblem>(m_model, m_ws, tau,
                                                        StaticOptimizationOptions(), m_t);
     m_qpSolver.reset();
@@ -287,8 +289,14 @@ void LiveSimulation::control() {
       targets[k].form = m_jointStiffness.entry(j, j);
       targets[k].value = targets[k].form.value(a0) + (m_stiffness - 1.0) * m_controllerStiffness[k];
     }
-    const ImpedanceProblem impedance(*m_so, ImpedanceProblem::Kind::TargetLeastSquares,
-                                     std::move(targets), m_options.stiffnessWeight);
+    if (!m_impedance) {
+      m_impedance =
+          std::make_unique<ImpedanceProblem>(*m_so, ImpedanceProblem::Kind::TargetLeastSquares,
+                                             std::move(targets), m_options.stiffnessWeight);
+    } else {
+      m_impedance->updateTargets(std::move(targets));
+    }
+    const ImpedanceProblem& impedance = *m_impedance;
     impedance.calcBoxQp(m_targetQp);
     const SolveResult t = m_targetSolver.solve(m_targetQp, true);
     if (t.usable() && t.x.size() >= m_so->numVariables() && t.x.allFinite()) {

@@ -164,8 +164,9 @@ class LiveSimulation {
   // the impedance problem (s > 1)
   JointStiffness m_jointStiffness;
   std::vector<int> m_targetCoordinates;
-  Eigen::VectorXd m_controllerStiffness;  // (targets) k_p M_jj at q_ref
-  Eigen::VectorXd m_muscleStiffness;      // (targets) achieved K_q,jj
+  Eigen::VectorXd m_controllerStiffness;          // (targets) k_p M_jj at q_ref
+  Eigen::VectorXd m_muscleStiffness;              // (targets) achieved K_q,jj
+  std::unique_ptr<ImpedanceProblem> m_impedance;  // on *m_so, made with it
   BoxQp m_targetQp;
   BoxQpSolver m_targetSolver;
   double m_stiffnessReached = 1.0;

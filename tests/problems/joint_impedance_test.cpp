@@ -232,6 +232,54 @@ TEST(JointImpedance, CoContractionRaisesStiffnessWithTorquesUnchanged) {
   }
 }
 
+// A live controller keeps one problem and hands it each frame's targets: the same QP as a problem
+// built afresh for that frame, and a target on another support is refused.
+TEST(JointImpedance, UpdatedTargetsGiveTheQpOfAFreshProblem) {
+  const auto model = loadModel("arm2_6m");
+  Workspace ws(*model);
+  JointStiffness stiffness(*model, StiffnessOptions());
+  auto at = [&](double shoulder, double elbow) {
+    Eigen::VectorXd q = model->defaultQ();
+    q[0] = shoulder;
+    q[1] = elbow;
+    calcKinematics(*model, ws, q, Eigen::VectorXd::Zero(model->nu()));
+    calcMuscleKinematics(*model, ws);
+    stiffness.update(ws);
+    std::vector<StiffnessTarget> t(2);
+    for (int j = 0; j < 2; ++j) {
+      t[j].label = model->coordinates()[j].name;
+      t[j].form = stiffness.entry(j, j);
+      t[j].value = 3.0 * t[j].form.value(Eigen::VectorXd::Constant(model->nm(), 0.1));
+    }
+    return t;
+  };
+  const Eigen::Vector2d tau(5.0, 2.0);
+  std::vector<StiffnessTarget> first = at(0.3, 1.2);
+  StaticOptimizationProblem so(*model, ws, tau, StaticOptimizationOptions(), 0.0);
+  ImpedanceProblem kept(so, ImpedanceProblem::Kind::TargetLeastSquares, first);
+  std::vector<StiffnessTarget> second = at(0.6, 0.8);
+  so.update(ws, tau, 0.01);
+  kept.updateTargets(second);
+  const ImpedanceProblem fresh(so, ImpedanceProblem::Kind::TargetLeastSquares, second);
+  BoxQp a, b;
+  kept.calcBoxQp(a);
+  fresh.calcBoxQp(b);
+  EXPECT_EQ((a.d - b.d).norm(), 0.0);
+  EXPECT_EQ((a.g - b.g).norm(), 0.0);
+  EXPECT_EQ((a.b - b.b).norm(), 0.0);
+  EXPECT_EQ(Eigen::MatrixXd(a.A - b.A).norm(), 0.0);
+  EXPECT_NE(a.b, [&] {
+    BoxQp c;
+    ImpedanceProblem(so, ImpedanceProblem::Kind::TargetLeastSquares, first).calcBoxQp(c);
+    return c.b;
+  }());
+  second.pop_back();
+  EXPECT_THROW(kept.updateTargets(second), InputError);
+  second = at(0.6, 0.8);
+  second[0].form.support.pop_back();
+  EXPECT_THROW(kept.updateTargets(second), InputError);
+}
+
 TEST(JointImpedance, LeastSquaresTargetsAreMetToo) {
   const auto model = loadModel("arm2_6m");
   ImpedanceRunOptions o = armOptions();
