@@ -247,6 +247,7 @@ function onFrame(f) {
     $('help').textContent = `non-muscle help: reserves ${(100 * f.help_share).toFixed(1)} % of the joint torques; ` +
       `${f.support === 'standing' ? 'balance help on the root' : 'pelvis support'} ${f.help_force.toFixed(0)} N ` +
       `(${(100 * f.help_force / f.weight).toFixed(0)} % of body weight), ${f.help_moment.toFixed(1)} N·m`;
+    if (document.activeElement !== $('support')) $('support').value = f.support;
     $('stiffness-reached').textContent = f.stiffness > 1
       ? `muscles reach ${(100 * f.stiffness_reached).toFixed(0)} % of the stiffness asked for` : 'least effort (no co-contraction)';
     $('contacts').textContent = `self-collision: ${f.self_contacts} segment contact${f.self_contacts === 1 ? '' : 's'}`;

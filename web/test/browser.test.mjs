@@ -211,5 +211,6 @@ test('live mode standing: the body stands on the floor, the help it needs is sho
   assert.ok(f.help_share >= 0 && f.help_share < 1);
   const text = await page.evaluate(() => document.getElementById('help').textContent);
   assert.match(text, /non-muscle help: reserves \d.*balance help on the root \d+ N/);
+  assert.equal(await page.evaluate(() => document.getElementById('support').value), 'standing', 'the support menu shows the mode');
   await page.screenshot({ path: join(SHOTS, 'standing.png') });
 });
