@@ -95,8 +95,8 @@ class LiveSimulation {
   double stiffnessReached() const { return m_stiffnessReached; }
   /** Joints with a stiffness target (non-root, independent, crossed by a muscle). */
   const std::vector<int>& stiffnessCoordinates() const { return m_targetCoordinates; }
-  /** The muscles' own K_q,jj (N·m/rad or N/m) at the last control step, per stiffness
-   * coordinate. */
+  /** The muscles' own K_q,jj (N·m/rad or N/m) at the last control step with s > 1 (zero
+   * before), per stiffness coordinate. */
   const Eigen::VectorXd& muscleStiffness() const { return m_muscleStiffness; }
   /** Segment contacts at the last control step. */
   const std::vector<SelfContact>& selfContacts() const { return m_selfContacts; }
