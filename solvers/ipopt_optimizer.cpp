@@ -382,6 +382,13 @@ SolveResult IpoptOptimizer::solve(const Problem& problem, const Eigen::VectorXd&
   opt.SetNumericValue("bound_relax_factor", 0.0);
   opt.SetStringValue("mu_strategy", "adaptive");
   opt.SetStringValue("linear_solver", "mumps");
+  // MUMPS's automatic scalings (ICNTL(6) = 7: a maximum-transversal permutation with scaling,
+  // ICNTL(8) = 77) are recomputed at every factorisation and cost more than the factorisation
+  // itself on collocation KKT systems: off, the walking optimal control (15.5k rows) factorises
+  // 2.2 times faster to the same solution in as many iterations (results/bench/README.md). Ipopt
+  // scales the NLP itself (gradient-based), and inertia is still checked.
+  opt.SetIntegerValue("mumps_permuting_scaling", 0);
+  opt.SetIntegerValue("mumps_scaling", 0);
   opt.SetStringValue("jac_c_constant", problem.constraintsAreLinear() ? "yes" : "no");
   opt.SetStringValue("jac_d_constant", problem.constraintsAreLinear() ? "yes" : "no");
   opt.SetStringValue("hessian_constant", problem.hessianIsConstant() ? "yes" : "no");
