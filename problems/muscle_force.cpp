@@ -46,7 +46,8 @@ double thelenForceVelocity(double normFiberVelocity, double af, double flen) {
 
 void calcMuscleForceCoefficients(const Model& model, const Workspace& ws, MuscleModel muscleModel,
                                  Eigen::VectorXd& active, Eigen::VectorXd& passive,
-                                 const std::vector<OpenSimMuscleCurves>& curves) {
+                                 const std::vector<OpenSimMuscleCurves>& curves,
+                                 bool passiveFiberForce) {
   const Muscles& m = model.muscles();
   const int nm = model.nm();
   SINEW_ASSERT(ws.muscleLength.size() == nm && ws.muscleSpeed.size() == nm);
@@ -88,8 +89,10 @@ void calcMuscleForceCoefficients(const Model& model, const Workspace& ws, Muscle
   }
   if (muscleModel == MuscleModel::DeGrooteFregly) {
     for (int i = 0; i < nm; ++i) {
-      const RigidTendonForce f = calcRigidTendonForce(makeDeGrooteFreglyMuscle(m, i),
-                                                      ws.muscleLength[i], ws.muscleSpeed[i]);
+      DeGrooteFreglyMuscle muscle = makeDeGrooteFreglyMuscle(m, i);
+      muscle.passiveFiberForce = passiveFiberForce;
+      const RigidTendonForce f =
+          calcRigidTendonForce(muscle, ws.muscleLength[i], ws.muscleSpeed[i]);
       active[i] = f.active;
       passive[i] = f.passive;
     }

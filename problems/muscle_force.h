@@ -54,9 +54,11 @@ double thelenForceVelocity(double normFiberVelocity, double af, double flen);
 
 /** Writes active (nm) and passive (nm) so that F = a∘active + passive; resizes them only when
  * their size is not nm. Reads ws.muscleLength and ws.muscleSpeed; curves (nm, or empty for
- * Thelen2003Muscle defaults) only for OpenSim. */
+ * Thelen2003Muscle defaults) only for OpenSim; passiveFiberForce false drops f_PE of degroote
+ * (optimal control's --passive-fiber-forces off), keeping its damping. */
 void calcMuscleForceCoefficients(const Model& model, const Workspace& ws, MuscleModel muscleModel,
                                  Eigen::VectorXd& active, Eigen::VectorXd& passive,
-                                 const std::vector<OpenSimMuscleCurves>& curves = {});
+                                 const std::vector<OpenSimMuscleCurves>& curves = {},
+                                 bool passiveFiberForce = true);
 
 }  // namespace sinew

@@ -298,7 +298,7 @@ void StaticOptimizationProblem::update(const Workspace& ws, const Eigen::VectorX
   m_tau = tau;
   reduceGeneralizedForces(m_model, ws.q, m_tau);  // moment arms are reduced in the same way
   calcMuscleForceCoefficients(m_model, ws, m_options.muscleModel, m_active, m_passive,
-                              m_options.opensimCurves);
+                              m_options.opensimCurves, m_options.passiveFiberForce);
   if (m_options.forceScale.size()) {
     m_active = m_active.cwiseProduct(m_options.forceScale);
     m_passive = m_passive.cwiseProduct(m_options.forceScale);

@@ -57,6 +57,7 @@ struct StaticOptimizationOptions {
   double activationExponent = 2.0;  ///< p >= 1
   ActivationWeighting weighting = ActivationWeighting::Uniform;
   MuscleModel muscleModel = MuscleModel::Linear;
+  bool passiveFiberForce = true;    ///< MuscleModel::DeGrooteFregly: false drops its f_PE
   bool reserves = true;             ///< a reserve on every non-locked coordinate off the root
   double reserveStrength = 1.0;     ///< s_k of the reserves, N·m (or N) per unit control
   double residualStrength = 100.0;  ///< s_k of the root residuals (always present)

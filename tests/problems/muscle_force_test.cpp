@@ -2,6 +2,7 @@
 // f_pe(1 + ε0) = 1, f_v(0) = 1, f_v(−1) = 0, f_v → F̄_len), their derivatives against central
 // differences (h = 1e-6; 1e-7 absolute), and the rigid-tendon fibre geometry (l_f sin α constant).
 #include "problems/muscle_force.h"
+#include "model/degroote_fregly.h"
 #include "model/errors.h"
 #include "model/kinematics.h"
 #include "model/moment_arms.h"
@@ -129,6 +130,26 @@ TEST(MuscleForce, OpenSimsMillardPennationUsesTheNormalisedFibreLength) {
     }
   }
   EXPECT_GT(pennated, 3);
+}
+
+TEST(MuscleForce, DeGrooteFreglyPassiveFibreForceCanBeSwitchedOff) {
+  const auto model = test::makeModel(test::kChain3d);
+  Workspace ws(*model);
+  Eigen::VectorXd q = model->defaultQ();
+  q[model->coordinateIndex("knee_flexion")] = 1.5;  // stretches the knee extensors
+  calcKinematics(*model, ws, q, Eigen::VectorXd::Constant(model->nu(), 0.3));
+  calcMuscleKinematics(*model, ws);
+  Eigen::VectorXd A, P, Aoff, Poff;
+  calcMuscleForceCoefficients(*model, ws, MuscleModel::DeGrooteFregly, A, P);
+  calcMuscleForceCoefficients(*model, ws, MuscleModel::DeGrooteFregly, Aoff, Poff, {}, false);
+  for (int i = 0; i < model->nm(); ++i) {
+    DeGrooteFreglyMuscle m = makeDeGrooteFreglyMuscle(model->muscles(), i);
+    m.passiveFiberForce = false;
+    const RigidTendonForce off = calcRigidTendonForce(m, ws.muscleLength[i], ws.muscleSpeed[i]);
+    EXPECT_EQ(Aoff[i], A[i]);
+    EXPECT_EQ(Poff[i], off.passive);  // fibre damping only
+  }
+  EXPECT_GT((P - Poff).maxCoeff(), 0.0);  // some fibre is on its passive curve
 }
 
 }  // namespace
