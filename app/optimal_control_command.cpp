@@ -185,6 +185,7 @@ int runOptimalControl(OptimalControlCommandOptions o) {
   s["unactuated_coordinates"] = unactuated;
   s["unmatched"] = unmatched;
   s["solve_seconds"] = r.solveSeconds;
+  s["solve_cpu_seconds"] = r.solveCpuSeconds;
   s["setup_seconds"] = r.setupSeconds;
   s["mesh_intervals"] = r.meshIntervals;
   s["mesh_interval_s"] =

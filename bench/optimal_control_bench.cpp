@@ -3,8 +3,9 @@
 // (subject_walk_armless_18musc.osim, 18 muscles with compliant tendons as the .osim states,
 // 0.83-2.0 s, 0.01 s mesh: 117 intervals), trapezoidal and Hermite-Simpson, and on the wholebody
 // demo (300 muscles, 4.5 s, 0.01 s mesh).
-//   BM_WalkingTrial/scheme   one solve per iteration; counters: Ipopt's seconds alone
-//                            (solve_seconds, the target: <= 1.5 s on one core), setup
+//   BM_WalkingTrial/scheme   one solve per iteration; counters: Ipopt's seconds alone, wall
+//                            (solve_seconds) and CPU (solve_cpu_seconds, the target:
+//                            <= 1.5 s on one core; wall overstates it on a loaded machine), setup
 //                            seconds (kinematics at the points, inverse dynamics, the static
 //                            optimisation guess), Ipopt iterations, peak resident memory (MB).
 //   BM_WholebodyDemo         the same on the wholebody demo (one iteration; slow).
@@ -65,17 +66,19 @@ void run(benchmark::State& state, const Setup& s, TranscriptionScheme scheme) {
   OptimalControlRunOptions o;
   o.scheme = scheme;
   o.passiveFiberForces = false;  // as results/optimal_control (MocoInverse's walking example)
-  double solveSeconds = 0.0, setupSeconds = 0.0, iterations = 0.0;
+  double solveSeconds = 0.0, solveCpuSeconds = 0.0, setupSeconds = 0.0, iterations = 0.0;
   bool solved = true;
   for (auto _ : state) {
     const OptimalControlTrialResult r = solveOptimalControl(*s.model, s.kinematics, o);
     solveSeconds += r.solveSeconds;
+    solveCpuSeconds += r.solveCpuSeconds;
     setupSeconds += r.setupSeconds;
     iterations += r.solve.iterations;
     solved = solved && r.solve.status == Status::Solved;
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["solve_seconds"] = solveSeconds / n;
+  state.counters["solve_cpu_seconds"] = solveCpuSeconds / n;
   state.counters["setup_seconds"] = setupSeconds / n;
   state.counters["ipopt_iterations"] = iterations / n;
   state.counters["muscles"] = s.model->nm();

@@ -238,4 +238,30 @@ double solveTendonForceRate(const DeGrooteFreglyMuscle& m, double pathLength, do
       ", F_T = " + std::to_string(normTendonForce) + ")");
 }
 
+double solveNormTendonForce(const DeGrooteFreglyMuscle& m, double pathLength, double pathSpeed,
+                            double activation, double rate, double maxForce) {
+  // R(F) with a non-finite value (the fibre projection at or below zero) read as a slack fibre
+  auto residual = [&](double force, double* slope) {
+    const TendonEquilibrium eq =
+        calcTendonEquilibrium(m, pathLength, pathSpeed, activation, force, rate);
+    const bool finite = std::isfinite(eq.residual) && std::isfinite(eq.gradient[1]);
+    if (slope) *slope = finite ? eq.gradient[1] : 1.0;
+    return finite ? eq.residual : force;
+  };
+  double lo = 0.0, hi = maxForce;
+  if (residual(lo, nullptr) >= 0.0) return lo;
+  if (residual(hi, nullptr) <= 0.0) return hi;
+  double force = 0.5 * (lo + hi);
+  for (int k = 0; k < 100 && hi - lo > 1e-12 * (1.0 + maxForce); ++k) {
+    double slope = 0.0;
+    const double r = residual(force, &slope);
+    if (r == 0.0) return force;
+    (r < 0.0 ? lo : hi) = force;
+    const double newton = force - r / slope;
+    // the Newton step when it stays inside the bracket, else bisection
+    force = slope > 0.0 && newton > lo && newton < hi ? newton : 0.5 * (lo + hi);
+  }
+  return force;
+}
+
 }  // namespace sinew

@@ -127,4 +127,13 @@ RigidTendonForce calcRigidTendonForce(const DeGrooteFreglyMuscle& muscle, double
 double solveTendonForceRate(const DeGrooteFreglyMuscle& muscle, double pathLength, double pathSpeed,
                             double activation, double normTendonForce);
 
+/** F̃_T in [0, maxNormTendonForce] that satisfies the equilibrium at (a, dF̃_T/dt), for an
+ * initial guess: bisection safeguarding Newton on R(F̃_T). R(0) <= 0 unless the fibre pushes
+ * (damping while shortening), then 0; when the fibre pulls harder than maxNormTendonForce can
+ * balance, maxNormTendonForce. A fibre projection at or below zero (no pennation) counts as a slack
+ * fibre. */
+double solveNormTendonForce(const DeGrooteFreglyMuscle& muscle, double pathLength, double pathSpeed,
+                            double activation, double normTendonForceRate,
+                            double maxNormTendonForce);
+
 }  // namespace sinew

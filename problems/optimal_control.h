@@ -88,6 +88,7 @@ class OptimalControlProblem : public Problem {
   int numCompliant() const { return m_nc; }
   int numReserves() const { return m_nres; }
   const std::vector<CollocationPoint>& points() const { return m_points; }
+  const TorqueRows& torqueRows() const { return m_torque; }
   /** Quadrature weight of each point (numPoints), s. */
   const Eigen::VectorXd& quadratureWeights() const { return m_weights; }
 

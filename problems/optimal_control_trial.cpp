@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <map>
 #include <memory>
@@ -59,6 +60,89 @@ PointState interpolateKinematics(const Model& model, const TrialKinematics& kin,
     a.torque = (1 - x) * a.torque + x * b.torque;
   }
   return s;
+}
+
+/** Central difference of column i of y over the point times (one-sided at the ends). */
+double centralDifference(const Eigen::MatrixXd& y, const std::vector<CollocationPoint>& points,
+                         int p, int i) {
+  const int last = static_cast<int>(points.size()) - 1;
+  const int a = std::max(0, p - 1), b = std::min(last, p + 1);
+  return (y(b, i) - y(a, i)) / (points[b].time - points[a].time);
+}
+
+/** The rest of x0 from the static-optimisation guess (activations within bounds, tendon forces
+ * over F_max: points x nm) and reserves already in x0, made consistent with the problem's own
+ * dynamics so Ipopt starts near feasibility. Each compliant muscle keeps the guessed tendon force
+ * and takes the activation its equilibrium needs (linear in a), at the slope of the forces; where
+ * that activation is out of bounds it is clamped and the force solves the equilibrium instead
+ * (two passes: at rate 0, then at the first pass's slope). Each excitation then inverts
+ * ȧ = (e − a)/τ for the activations' slope (τ = τ_a(0.5 + 1.5a) rising, τ_d/(0.5 + 1.5a)
+ * falling), and the reserves that act on one torque row alone close their row by least norm. */
+void completeInitialGuess(const OptimalControlProblem& problem, Eigen::MatrixXd activation,
+                          const Eigen::MatrixXd& guessForce, Eigen::VectorXd& x0) {
+  const OptimalControlOptions& o = problem.options();
+  const std::vector<CollocationPoint>& points = problem.points();
+  const int P = problem.numPoints(), nm = problem.numMuscles(), nres = problem.numReserves();
+  Eigen::MatrixXd force = guessForce, rate = Eigen::MatrixXd::Zero(P, nm);
+  const Eigen::MatrixXd guessActivation = activation;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int p = 0; p < P; ++p)
+      for (int i = 0; i < nm; ++i) {
+        if (!o.compliant[i]) continue;
+        const DeGrooteFreglyMuscle& m = o.muscles[i];
+        const double l = points[p].pathLength[i], v = points[p].pathSpeed[i];
+        const double F = std::clamp(guessForce(p, i), 0.0, o.maxNormTendonForce);
+        const TendonEquilibrium at0 = calcTendonEquilibrium(m, l, v, 0.0, F, rate(p, i));
+        // R(a) = R(0) + a ∂R/∂a
+        const double a =
+            at0.gradient[0] < 0.0 ? -at0.residual / at0.gradient[0] : guessActivation(p, i);
+        const double clamped = std::clamp(std::isfinite(a) ? a : guessActivation(p, i),
+                                          o.minActivation[i], o.maxActivation[i]);
+        activation(p, i) = clamped;
+        force(p, i) =
+            clamped == a ? F
+                         : solveNormTendonForce(m, l, v, clamped, rate(p, i), o.maxNormTendonForce);
+      }
+    for (int p = 0; p < P; ++p)
+      for (int i = 0; i < nm; ++i)
+        if (o.compliant[i])
+          rate(p, i) = std::clamp(centralDifference(force, points, p, i), -o.maxNormTendonForceRate,
+                                  o.maxNormTendonForceRate);
+  }
+  const SmoothActivationDynamics& dyn = o.activation;
+  for (int p = 0; p < P; ++p)
+    for (int i = 0; i < nm; ++i) {
+      const double a = activation(p, i), slope = centralDifference(activation, points, p, i);
+      const double tau = slope > 0.0 ? dyn.activationTime * (0.5 + 1.5 * a)
+                                     : dyn.deactivationTime / (0.5 + 1.5 * a);
+      x0[problem.activation(p, i)] = a;
+      x0[problem.excitation(p, i)] =
+          std::clamp(a + slope * tau, o.minActivation[i], o.maxActivation[i]);
+      if (!o.compliant[i]) continue;
+      x0[problem.tendonForce(p, i)] = force(p, i);
+      x0[problem.tendonForceRate(p, i)] = rate(p, i);
+    }
+  // reserves on a single row: least-norm correction of that row's residual
+  const TorqueRows& rows = problem.torqueRows();
+  std::vector<int> rowsOf(nres, 0);
+  for (size_t e = 0; e < rows.cols.size(); ++e)
+    if (rows.cols[e] >= nm) ++rowsOf[rows.cols[e] - nm];
+  for (int p = 0; p < P; ++p) {
+    const Eigen::VectorXd residual = problem.calcTorqueResiduals(x0, p);
+    Eigen::VectorXd norm2 = Eigen::VectorXd::Zero(rows.numRows);
+    for (size_t e = 0; e < rows.cols.size(); ++e) {
+      const int k = rows.cols[e] - nm;
+      if (k >= 0 && rowsOf[k] == 1)
+        norm2[rows.rows[e]] += std::pow(points[p].torqueCoefficients[e], 2);
+    }
+    for (size_t e = 0; e < rows.cols.size(); ++e) {
+      const int k = rows.cols[e] - nm, r = rows.rows[e];
+      if (k < 0 || rowsOf[k] != 1 || !(norm2[r] > 0.0)) continue;
+      double& c = x0[problem.reserve(p, k)];
+      c = std::clamp(c - residual[r] * points[p].torqueCoefficients[e] / norm2[r], o.reserveMin[k],
+                     o.reserveMax[k]);
+    }
+  }
 }
 
 double elapsed(std::chrono::steady_clock::time_point since) {
@@ -237,47 +321,37 @@ OptimalControlTrialResult solveOptimalControl(const Model& model, const TrialKin
   StaticOptimizationRunOptions guess;
   guess.problem = so;
   guess.problem.muscleModel = MuscleModel::DeGrooteFregly;
+  guess.problem.passiveFiberForce = options.passiveFiberForces;
   guess.problem.activationExponent = 2.0;
   guess.solver = "fast";
   guess.checkFeasibility = false;
   const StaticOptimizationTrialResult sor = solveStaticOptimization(model, frames, guess);
   out.staticActivation.resize(P, nm);
+  Eigen::MatrixXd guessActivation(P, nm), guessForce = Eigen::MatrixXd::Zero(P, nm);
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(problem.numVariables());
-  Eigen::MatrixXd guessForce(P, nm);
   for (int p = 0; p < P; ++p) {
     const StaticOptimizationFrameResult& r = sor.frames[p];
     const bool usable = r.activations.size() == nm && r.activations.allFinite();
     for (int i = 0; i < nm; ++i) {
-      const double a =
-          std::clamp(usable ? r.activations[i] : 0.05, o.minActivation[i], o.maxActivation[i]);
       out.staticActivation(p, i) = usable ? r.activations[i] : std::nan("");
-      x0[problem.activation(p, i)] = x0[problem.excitation(p, i)] = a;
-      guessForce(p, i) =
-          usable && r.forces.size() == nm
-              ? std::clamp(r.forces[i] / o.muscles[i].maxIsometricForce, 0.0, o.maxNormTendonForce)
-              : 0.05;
-      if (out.compliant[i]) x0[problem.tendonForce(p, i)] = guessForce(p, i);
+      guessActivation(p, i) =
+          std::clamp(usable ? r.activations[i] : 0.05, o.minActivation[i], o.maxActivation[i]);
+      if (usable && r.forces.size() == nm)
+        guessForce(p, i) = r.forces[i] / o.muscles[i].maxIsometricForce;
     }
     for (int k = 0; k < nres && usable && r.reserves.size() == nres; ++k)
       x0[problem.reserve(p, k)] =
           std::clamp(r.reserves[k] / strengths[k], o.reserveMin[k], o.reserveMax[k]);
   }
-  // tendon force rates by differences of the guessed forces
-  for (int p = 0; p < P; ++p) {
-    const int a = std::max(0, p - 1), b = std::min(P - 1, p + 1);
-    for (int i = 0; i < nm; ++i) {
-      if (!out.compliant[i]) continue;
-      const double d = (guessForce(b, i) - guessForce(a, i)) / (times[b] - times[a]);
-      x0[problem.tendonForceRate(p, i)] =
-          std::clamp(d, -o.maxNormTendonForceRate, o.maxNormTendonForceRate);
-    }
-  }
+  completeInitialGuess(problem, guessActivation, guessForce, x0);
   out.setupSeconds = elapsed(setupStart);
 
   // the solve
   const std::unique_ptr<Optimizer> ipopt = makeOptimizer("ipopt");
   const auto solveStart = std::chrono::steady_clock::now();
+  const std::clock_t cpuStart = std::clock();
   out.solve = ipopt->solve(problem, x0, options.solve);
+  out.solveCpuSeconds = static_cast<double>(std::clock() - cpuStart) / CLOCKS_PER_SEC;
   out.solveSeconds = elapsed(solveStart);
 
   // results per point

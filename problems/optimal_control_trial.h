@@ -58,9 +58,10 @@ struct UnmatchedCoordinate {
 };
 
 struct OptimalControlTrialResult {
-  SolveResult solve;          ///< status, iterations, message, x, max constraint violation
-  double solveSeconds = 0.0;  ///< Ipopt alone
-  double setupSeconds = 0.0;  ///< kinematics at the points, inverse dynamics, initial guess
+  SolveResult solve;             ///< status, iterations, message, x, max constraint violation
+  double solveSeconds = 0.0;     ///< Ipopt alone, wall clock
+  double solveCpuSeconds = 0.0;  ///< Ipopt alone, this process's CPU time (one thread)
+  double setupSeconds = 0.0;     ///< kinematics at the points, inverse dynamics, initial guess
   OptimalControlObjective objective;
   int meshIntervals = 0;
   Eigen::VectorXd time;                        ///< (points) s

@@ -170,6 +170,25 @@ TEST(DeGrooteFregly, TendonForceRateSolvesTheEquilibrium) {
   }
 }
 
+TEST(DeGrooteFregly, NormTendonForceSolvesTheEquilibriumOrHitsItsBounds) {
+  const DeGrooteFreglyMuscle m = soleusLike();
+  for (double a : {0.05, 0.5, 1.0}) {
+    for (double D : {-2.0, 0.0, 3.0}) {
+      const double F = solveNormTendonForce(m, 0.30, 0.05, a, D, 5.0);
+      EXPECT_GT(F, 0.0);
+      EXPECT_LT(F, 5.0);
+      EXPECT_LT(std::abs(calcTendonEquilibrium(m, 0.30, 0.05, a, F, D).residual), 1e-10)
+          << a << " " << D;
+    }
+  }
+  // the fibre pulls harder than the upper bound can balance: the bound
+  DeGrooteFreglyMuscle stretched = m;
+  stretched.tendonSlackLength = 0.1;  // fibre far beyond its passive range
+  EXPECT_EQ(solveNormTendonForce(stretched, 0.30, 0.0, 1.0, 0.0, 5.0), 5.0);
+  // a slack muscle-tendon path: no force
+  EXPECT_EQ(solveNormTendonForce(m, 0.05, 0.0, 0.5, 0.0, 5.0), 0.0);
+}
+
 TEST(DeGrooteFregly, RigidTendonWithAPathShorterThanTheTendonCarriesNoForce) {
   DeGrooteFreglyMuscle m = soleusLike();
   m.pennationAtOptimal = 0.0;
