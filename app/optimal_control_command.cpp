@@ -131,6 +131,7 @@ int runOptimalControl(OptimalControlCommandOptions o) {
                        run.problem.emgMask);
 
   const OptimalControlTrialResult r = solveOptimalControl(*model, kin, run, emgTargets);
+  for (const std::string& w : r.warnings) std::cerr << "warning: " << w << "\n";
 
   // tables
   const std::vector<std::string>& muscles = model->muscles().names;
@@ -184,6 +185,7 @@ int runOptimalControl(OptimalControlCommandOptions o) {
   s["max_unactuated_torque_Nm"] = r.maxUnactuatedTorque;
   s["unactuated_coordinates"] = unactuated;
   s["unmatched"] = unmatched;
+  s["warnings"] = r.warnings;
   s["solve_seconds"] = r.solveSeconds;
   s["solve_cpu_seconds"] = r.solveCpuSeconds;
   s["setup_seconds"] = r.setupSeconds;

@@ -316,6 +316,29 @@ OptimalControlTrialResult solveOptimalControl(const Model& model, const TrialKin
   o.emgMask = so.emgMask;
   o.initialActivationFromExcitation = options.initialActivationFromExcitation;
   const OptimalControlProblem problem(o, torqueRows, std::move(points));
+  if (options.passiveFiberForces)
+    for (int i = 0; i < nm; ++i) {
+      double worst = 0.0;
+      int at = 0;
+      for (int p = 0; p < P; ++p) {
+        const double l = calcRigidTendonForce(o.muscles[i], problem.points()[p].pathLength[i],
+                                              problem.points()[p].pathSpeed[i])
+                             .fiber.normLength;
+        if (l > worst) worst = l, at = p;
+      }
+      if (!(worst > kOverstretchedFiberLength)) continue;
+      const DeGrooteFreglyMuscle& m = o.muscles[i];
+      std::ostringstream w;
+      w << "muscle '" << model.muscles().names[i] << "': its fibre reaches " << worst
+        << " optimal lengths at t = " << times[at] << " s even with a rigid tendon (path "
+        << problem.points()[at].pathLength[i] << " m, tendon slack length " << m.tendonSlackLength
+        << " m, optimal fibre length " << m.optimalFiberLength
+        << " m), where the passive curve gives "
+        << degroote::passiveForceLength(worst, m.passiveStrain).value
+        << " F_max: the path or the tendon slack length is implausible, and its force with "
+           "passive fibre forces is meaningless (fix the model or use --passive-fiber-forces off)";
+      out.warnings.push_back(w.str());
+    }
 
   // initial guess: static optimisation with the same curves, rigid tendons, at every point
   StaticOptimizationRunOptions guess;

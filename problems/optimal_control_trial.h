@@ -78,7 +78,16 @@ struct OptimalControlTrialResult {
   double maxEquilibriumResidual = 0.0;  ///< over compliant muscles and points
   double maxUnactuatedTorque = 0.0;     ///< N·m or N on coordinates nothing acts on
   std::vector<UnmatchedCoordinate> unmatched;
+  /** Muscles whose fibre, with passive fibre forces on, is stretched beyond
+   * kOverstretchedFiberLength optimal lengths at some point even with a rigid tendon (the longest
+   * a compliant one leaves it): an implausible path or tendon slack length, where the passive
+   * curve makes the muscle's force meaningless. One line each, naming the muscle and the worst
+   * point. */
+  std::vector<std::string> warnings;
 };
+
+/** Normalised fibre length beyond which solveOptimalControl warns (f_PE ≈ 1.9 F_max there). */
+constexpr double kOverstretchedFiberLength = 1.7;
 
 /** Which muscles get a compliant tendon; InputError naming the muscle and where it is defined
  * when one must be compliant but has no tendon slack length. */

@@ -413,6 +413,24 @@ TEST(OptimalControl, ATrialMusclesCannotMatchNamesItsCoordinatesAndTimes) {
   EXPECT_TRUE(shoulder);
 }
 
+TEST(OptimalControl, AnOverstretchedFibreWithPassiveForcesIsNamed) {
+  std::string yaml = kTwoMuscleArm;
+  yaml.replace(yaml.find("optimal_fiber_length: 0.0858"), 28, "optimal_fiber_length: 0.0400");
+  const auto model = test::makeModel(yaml);
+  OptimalControlRunOptions o;
+  o.solve.maxIterations = 1;
+  const OptimalControlTrialResult on = solveOptimalControl(*model, armMotion(*model, 0.2), o);
+  ASSERT_EQ(on.warnings.size(), 1u);
+  EXPECT_NE(on.warnings[0].find("elbow_flexor"), std::string::npos) << on.warnings[0];
+  EXPECT_NE(on.warnings[0].find("--passive-fiber-forces off"), std::string::npos);
+  o.passiveFiberForces = false;
+  EXPECT_TRUE(solveOptimalControl(*model, armMotion(*model, 0.2), o).warnings.empty());
+  // the unchanged arm is plausible
+  o.passiveFiberForces = true;
+  EXPECT_TRUE(solveOptimalControl(*test::makeModel(kTwoMuscleArm), armMotion(*model, 0.2), o)
+                  .warnings.empty());
+}
+
 TEST(OptimalControl, BadInputIsAClearError) {
   const auto model = loadModel("arm2_6m");
   OptimalControlRunOptions o;
