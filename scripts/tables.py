@@ -93,7 +93,10 @@ def bench(out):
                "BM_ThreadSpeedup/iterations:3": "speedup ≥ 1.7",
                "BM_ImpedanceTrial/fast": "frame_ms_median ≤ 5 ms",
                "BM_DemoReplay/contact:0/feedback:0/iterations:1": "cpu_per_trial_second < 1",
-               "BM_ReadWalking2": "≤ 20 ms"}
+               "BM_ReadWalking2": "≤ 20 ms",
+               "BM_WalkingTrial/0/real_time": "solve_cpu_seconds ≤ 1.5 s",
+               "BM_WalkingTrial/1/real_time": "solve_cpu_seconds ≤ 1.5 s",
+               "BM_WholebodyDemo/iterations:1/real_time": "solve_cpu_seconds ≤ 60 s"}
     for path in files:
         data = json.load(open(path))
         ctx = data.get("context", {})
@@ -123,6 +126,9 @@ def bench(out):
         print()
         if name == "impedance_bench":
             impedance_ratios(medians or rows)
+        if name == "optimal_control_bench":
+            print("Where the time goes, and why the targets are missed: "
+                  "[optimal_control_profile.md](optimal_control_profile.md) (measured by hand).\n")
     so = os.path.join(out, "static_optimization_bench.json")
     if os.path.exists(so):
         scaling(so)
@@ -502,6 +508,18 @@ def optimal_control(out):
               f"iterations, {w['solve_seconds']:.1f} s of Ipopt, max torque residual "
               f"{w['max_torque_residual_Nm']:.1e} N·m, max equilibrium residual "
               f"{w['max_equilibrium_residual']:.1e}.\n")
+    mo = os.path.join(out, "oc_opensim", "summary.json")
+    if os.path.exists(mo):
+        m = json.load(open(mo))
+        missing = ", ".join(f"{u['coordinate']} (worst {u['worst_residual']:.1f})"
+                            for u in m["unmatched"])
+        print(f"`--formulation opensim` (MocoInverse's problem: the model's actuators as the only "
+              f"reserves, {m['scheme']}, tolerance {m['tolerance']:g}): {m['status']} after "
+              f"{m['iterations']} iterations, {m.get('solve_cpu_seconds', m['solve_seconds']):.1f} s "
+              f"of Ipopt CPU. This model has no actuators of its own and its 18 muscles cannot make "
+              f"the hip's adduction and rotation torques, so they stay unmatched: {missing}. "
+              f"MocoInverse's walking example adds reserves to the model (ModOpAddReserves) first; "
+              f"here that is `sinew optimal-control` without `--formulation opensim`.\n")
     print("`solve s` is Ipopt's wall-clock time on the machine that ran the script (for optimal "
           "control the whole-trial NLP, for SO the sum over frames); per-core numbers belong in "
           "results/bench (bench/optimal_control_bench.cpp).\n")
