@@ -15,7 +15,8 @@ from conftest import arm_motion, run_sinew
 
 # wall and CPU clock readings, and the solution folder (each side reads its own)
 TIMINGS = {"solve_seconds", "frames_per_second", "time_per_frame_ms_median", "seconds",
-           "cpu_seconds", "cpu_per_trial_second", "wall_seconds", "solution", "setup_seconds"}
+           "cpu_seconds", "cpu_per_trial_second", "wall_seconds", "solution", "setup_seconds",
+           "solve_cpu_seconds"}
 
 
 def strip_timings(value):
