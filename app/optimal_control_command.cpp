@@ -141,6 +141,7 @@ int runOptimalControl(OptimalControlCommandOptions o) {
     const bool isRoot = std::find(root.begin(), root.end(), j) != root.end();
     reserveLabels.push_back((isRoot ? "residual_" : "reserve_") + model->coordinates()[j].name);
   }
+  for (const BodyActuator& a : run.problem.bodyActuators) reserveLabels.push_back(a.name);
   for (const Coordinate& c : model->coordinates())
     torqueLabels.push_back(c.name + (c.rotational ? "_moment" : "_force"));
   const std::string& out = k.out;

@@ -2,7 +2,7 @@
 // PointActuator, TorqueActuator, PathActuator: model.h BodyActuator). Its generalised force at
 // control c is c·column, column = Jᵀ f with f its force (or torque) at unit control, so a problem
 // that takes per-coordinate reserves takes these as one more column (static optimisation, the
-// impedance problems, the replay; the optimal control problem does not take them yet).
+// impedance problems, optimal control, the replay).
 // CoordinateActuators need none of this: their column is optimalForce on their coordinate.
 #pragma once
 

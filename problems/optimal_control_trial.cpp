@@ -276,8 +276,17 @@ OptimalControlTrialResult solveOptimalControl(const Model& model, const TrialKin
   out.rowCoordinates = rows->rowCoordinates();
   out.reserveCoordinates = rows->reserveCoordinates();
   out.unactuatedCoordinates = rows->unactuatedCoordinates();
-  const Eigen::VectorXd strengths = rows->reserveStrengths();
-  const int nres = rows->numReserves();
+  // the body actuators (PointActuator, TorqueActuator, PathActuator: the model's and the
+  // setup's with --formulation opensim) are static optimisation's last variables, so the torque
+  // rows' columns past the reserves are theirs: the problem takes them as further controls after
+  // the reserves, within their control bounds, with their optimal force as strength
+  const std::vector<BodyActuator>& body = rowOptions.bodyActuators;
+  const int nbody = static_cast<int>(body.size());
+  SINEW_ASSERT(rows->numBodyActuators() == nbody);
+  const int nres = rows->numReserves() + nbody;
+  Eigen::VectorXd strengths(nres);
+  strengths.head(rows->numReserves()) = rows->reserveStrengths();
+  for (int b = 0; b < nbody; ++b) strengths[rows->numReserves() + b] = body[b].optimalForce;
 
   // the problem's options: muscles, bounds (as static optimisation's), weights
   OptimalControlOptions o;
@@ -302,13 +311,17 @@ OptimalControlTrialResult solveOptimalControl(const Model& model, const TrialKin
   o.reserveMin = Eigen::VectorXd::Constant(nres, -inf);
   o.reserveMax = Eigen::VectorXd::Constant(nres, inf);
   const std::vector<int>& root = model.rootCoordinates();
-  for (int k = 0; k < nres; ++k) {
+  for (int k = 0; k < rows->numReserves(); ++k) {
     const int j = out.reserveCoordinates[k];
     const bool isRoot = std::find(root.begin(), root.end(), j) != root.end();
     if (!isRoot && so.coordinateReserveMin.size() == nu) {
       o.reserveMin[k] = so.coordinateReserveMin[j];
       o.reserveMax[k] = so.coordinateReserveMax[j];
     }
+  }
+  for (int b = 0; b < nbody; ++b) {
+    o.reserveMin[rows->numReserves() + b] = body[b].minControl;
+    o.reserveMax[rows->numReserves() + b] = body[b].maxControl;
   }
   o.reserveWeight = so.reserveWeight;
   o.tendonForceRateWeight = options.tendonForceRateWeight;
@@ -362,9 +375,13 @@ OptimalControlTrialResult solveOptimalControl(const Model& model, const TrialKin
       if (usable && r.forces.size() == nm)
         guessForce(p, i) = r.forces[i] / o.muscles[i].maxIsometricForce;
     }
-    for (int k = 0; k < nres && usable && r.reserves.size() == nres; ++k)
-      x0[problem.reserve(p, k)] =
-          std::clamp(r.reserves[k] / strengths[k], o.reserveMin[k], o.reserveMax[k]);
+    if (usable && r.reserves.size() + r.bodyActuators.size() == nres) {
+      Eigen::VectorXd forces(nres);
+      forces << r.reserves, r.bodyActuators;
+      for (int k = 0; k < nres; ++k)
+        x0[problem.reserve(p, k)] =
+            std::clamp(forces[k] / strengths[k], o.reserveMin[k], o.reserveMax[k]);
+    }
   }
   completeInitialGuess(problem, guessActivation, guessForce, x0);
   out.setupSeconds = elapsed(setupStart);

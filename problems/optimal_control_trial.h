@@ -69,9 +69,11 @@ struct OptimalControlTrialResult {
   Eigen::MatrixXd tendonForce;                 ///< (points x nm) N
   Eigen::MatrixXd normTendonForce;             ///< (points x nm) F_T / F_max
   Eigen::MatrixXd fiberLength, fiberVelocity;  ///< (points x nm) m, m/s
-  Eigen::MatrixXd reserves;                    ///< (points x nres) s_k c_k, N·m or N
-  Eigen::MatrixXd tau;                         ///< (points x nu) reduced inverse-dynamics torques
-  Eigen::MatrixXd staticActivation;            ///< (points x nm) the static-optimisation guess
+  /** (points x (reserves + body actuators)) s_k c_k, N·m or N: the reserves on
+   * reserveCoordinates, then the options' body actuators in order (optimal force x control). */
+  Eigen::MatrixXd reserves;
+  Eigen::MatrixXd tau;               ///< (points x nu) reduced inverse-dynamics torques
+  Eigen::MatrixXd staticActivation;  ///< (points x nm) the static-optimisation guess
   std::vector<int> rowCoordinates, reserveCoordinates, unactuatedCoordinates;
   std::vector<char> compliant;          ///< (nm)
   double maxTorqueResidual = 0.0;       ///< N·m or N, over rows and points

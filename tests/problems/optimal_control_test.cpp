@@ -413,6 +413,53 @@ TEST(OptimalControl, ATrialMusclesCannotMatchNamesItsCoordinatesAndTimes) {
   EXPECT_TRUE(shoulder);
 }
 
+TEST(OptimalControl, BodyActuatorsAreControlsOfTheTorqueRows) {
+  // muscles at most 2 % active cannot hold the arm (the test above); two TorqueActuators, one
+  // per joint and bounded, make the trial matchable, and with rigid tendons and fast activation
+  // the split is static optimisation's with the same actuators
+  const auto model = loadModel("arm2_6m");
+  OptimalControlRunOptions o;
+  o.problem.reserves = false;
+  o.tendon = TendonCompliance::Rigid;
+  o.activation.activationTime = o.activation.deactivationTime = 3e-5;
+  o.solve.tolerance = 1e-9;
+  o.problem.maxActivation = Eigen::VectorXd::Constant(model->nm(), 0.02);
+  for (const char* joint : {"upper_arm", "forearm"}) {
+    BodyActuator a;
+    a.name = std::string("torque_") + joint;
+    a.type = BodyActuator::Type::Torque;
+    a.segment = model->findSegment(joint);
+    a.segmentB =
+        a.segment == model->findSegment("upper_arm") ? -1 : model->findSegment("upper_arm");
+    a.direction = Eigen::Vector3d::UnitZ();
+    a.optimalForce = 10.0;
+    a.minControl = -50.0;
+    a.maxControl = 50.0;
+    o.problem.bodyActuators.push_back(a);
+  }
+  const TrialKinematics kin = armMotion(*model, 0.2);
+  const OptimalControlTrialResult r = solveOptimalControl(*model, kin, o);
+  ASSERT_EQ(r.solve.status, Status::Solved) << r.solve.message;
+  EXPECT_LT(r.maxTorqueResidual, 1e-6);
+  EXPECT_TRUE(r.unmatched.empty());
+  ASSERT_EQ(r.reserves.cols(), 2);  // no reserves: the two actuators' torques, N·m
+
+  StaticOptimizationRunOptions so;
+  so.problem = o.problem;
+  so.problem.muscleModel = MuscleModel::DeGrooteFregly;
+  const StaticOptimizationTrialResult s = solveStaticOptimization(*model, makeFrames(kin), so);
+  double worst = 0.0, largest = 0.0;
+  for (int f = 0; f < kin.numFrames(); ++f) {
+    ASSERT_EQ(s.frames[f].bodyActuators.size(), 2);
+    worst = std::max(
+        worst,
+        (r.reserves.row(f).transpose() - s.frames[f].bodyActuators).lpNorm<Eigen::Infinity>());
+    largest = std::max(largest, s.frames[f].bodyActuators.lpNorm<Eigen::Infinity>());
+  }
+  EXPECT_GT(largest, 1.0);  // the actuators carry what the weak muscles cannot
+  EXPECT_LT(worst, 1e-2 * largest);
+}
+
 TEST(OptimalControl, AnOverstretchedFibreWithPassiveForcesIsNamed) {
   std::string yaml = kTwoMuscleArm;
   yaml.replace(yaml.find("optimal_fiber_length: 0.0858"), 28, "optimal_fiber_length: 0.0400");
