@@ -7,6 +7,7 @@
 // not be solved (calibration.json is still written) or the calibrated solve has failed frames.
 #include "app/calibration_file.h"
 #include "app/commands.h"
+#include "app/interrupt.h"
 #include "app/output.h"
 #include "app/progress.h"
 #include "app/solve_command.h"
@@ -77,7 +78,7 @@ int runCalibrate(CalibrateCommandOptions o) {
   const TrialKinematicsOptions ko = makeKinematicsOptions(so);
   const auto model = loadModel(so.model);
   warnActuatorsUnused(*model, "sinew calibrate");
-  const Trial trial = loadTrial(so.trial, *model);
+  const Trial trial = loadTrial(so.trial, *model, ko.readWindow());
   for (const std::string& w : trial.warnings) std::cerr << "warning: " << w << "\n";
   if (trial.emg.numSamples() < 2)
     throw InputError("trial '" + trial.name + "' has no EMG (an 'emg:' entry in its manifest)");
@@ -102,8 +103,28 @@ int runCalibrate(CalibrateCommandOptions o) {
     note << "best J " << std::setprecision(4) << best;
     progress.update(std::min(n, co.maxEvaluations), note.str());
   };
-  const CalibrationResult r = calibrateEmg(*model, trial, frames, co);
-  progress.finish();
+  CalibrationResult r;
+  {
+    InterruptScope interrupt;  // the calibrated solve below has its own
+    co.run.stop = &interrupt.stopFlag();
+    r = calibrateEmg(*model, trial, frames, co);
+    progress.finish();
+    if (r.interrupted) {
+      // the best values so far, said to be unfinished; no calibrated solve
+      nlohmann::json j = toJson(r);
+      j["interrupted"] = true;
+      writeJson(so.out + "/calibration.json", j);
+      nlohmann::json s = {{"command", "calibrate"},
+                          {"interrupted", true},
+                          {"evaluations", r.evaluations},
+                          {"evaluations_requested", co.maxEvaluations},
+                          {"frames", 0},
+                          {"calibration", so.out + "/calibration.json"}};
+      writeJson(so.out + "/summary.json", s);
+      return reportInterrupted(interrupt, r.evaluations, co.maxEvaluations, so.out,
+                               "calibration evaluations");
+    }
+  }
 
   // calibration.json: the fit and the settings it was made with
   nlohmann::json j = toJson(r);

@@ -5,10 +5,12 @@
 // (capture/trial_kinematics.h). Writes DIR/torques.sto with OpenSim's column names
 // (<coordinate>_moment or _force) and DIR/summary.json; setup and data warnings go to stderr.
 #include "app/commands.h"
+#include "app/interrupt.h"
 #include "app/opensim_setup.h"
 #include "app/output.h"
 
 #include "capture/io/sto.h"
+#include "capture/io/text_fields.h"
 #include "capture/opensim_data.h"
 #include "capture/trial_kinematics.h"
 #include "model/dynamics.h"
@@ -60,7 +62,8 @@ int runId(IdCommandOptions o) {
   TrialKinematics kin;
   std::string filter;
   if (isOpenSimDataFile(o.kinematics)) {
-    const Trial trial = loadOpenSimTrial(o.kinematics, o.externalLoads, *model, &warnings);
+    const Trial trial =
+        loadOpenSimTrial(o.kinematics, o.externalLoads, *model, &warnings, ko.readWindow());
     kin = calcOpenSimTrialKinematics(*model, trial, ko);
     filter = "opensim";
   } else {
@@ -68,7 +71,7 @@ int runId(IdCommandOptions o) {
       throw InputError(
           "--external-loads goes with a bare .mot/.sto/.trc/.c3d; a trial manifest names "
           "its own loads");
-    const Trial trial = loadTrial(o.kinematics, *model);
+    const Trial trial = loadTrial(o.kinematics, *model, ko.readWindow());
     warnings = trial.warnings;
     kin = calcTrialKinematics(*model, trial, ko);
     filter = "sinew";
@@ -76,33 +79,42 @@ int runId(IdCommandOptions o) {
   warnings.insert(warnings.end(), kin.warnings.begin(), kin.warnings.end());
   for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
 
-  // inverse dynamics frame by frame
-  TimeSeries out;
-  out.name = "Inverse Dynamics Generalized Forces";
+  // inverse dynamics frame by frame, each row written as it is done (an interrupt keeps them)
+  std::vector<std::string> labels;
   for (const Coordinate& c : model->coordinates())
-    out.labels.push_back(c.name + (c.rotational ? "_moment" : "_force"));
+    labels.push_back(c.name + (c.rotational ? "_moment" : "_force"));
   const int nf = kin.numFrames();
-  out.time = kin.time;
-  out.data.resize(nf, model->nu());
-  Workspace ws(*model);
-  for (int f = 0; f < nf; ++f) {
-    calcKinematics(*model, ws, kin.q.row(f).transpose(), kin.u.row(f).transpose());
-    out.data.row(f) =
-        calcInverseDynamics(*model, ws, kin.udot.row(f).transpose(), kin.loads[f]).transpose();
-  }
   makeDirectory(o.out);
-  writeSto(o.out + "/torques.sto", out);
+  StoStream torques(o.out + "/torques.sto", "Inverse Dynamics Generalized Forces", labels);
+  Workspace ws(*model);
+  InterruptScope interrupt;
+  int done = 0;
+  for (; done < nf && !interrupt.stopFlag().load(); ++done) {
+    const int f = done;
+    calcKinematics(*model, ws, kin.q.row(f).transpose(), kin.u.row(f).transpose());
+    const Eigen::VectorXd tau =
+        calcInverseDynamics(*model, ws, kin.udot.row(f).transpose(), kin.loads[f]);
+    for (int j = 0; j < model->nu(); ++j)
+      if (!std::isfinite(tau[j]))
+        throw InputError("frame t = " + io_detail::formatDouble(kin.time[f]) + " s: the " +
+                         labels[j] + " is not finite (" + o.kinematics + ")");
+    torques.append(kin.time[f], tau);
+  }
+  torques.finish();
   nlohmann::json s;
   s["model"] = model->name();
   s["kinematics"] = o.kinematics;
   s["external_loads"] = o.externalLoads;
   s["setup"] = o.setup;
-  s["frames"] = nf;
+  s["frames"] = done;
+  s["interrupted"] = done < nf;
+  if (done < nf) s["frames_requested"] = nf;
   s["time_range_s"] = {kin.time[0], kin.time[nf - 1]};
   s["lowpass_hz"] = ko.lowpassHz;
   s["filter"] = filter;
   s["warnings"] = warnings;
   writeJson(o.out + "/summary.json", s);
+  if (done < nf) return reportInterrupted(interrupt, done, nf, o.out);
   std::cout << "inverse dynamics of " << nf << " frames on model '" << model->name() << "' ("
             << filter << " coordinate filter, " << ko.lowpassHz << " Hz): " << o.out
             << "/torques.sto\n";

@@ -8,6 +8,7 @@
 // stiffness.sto (each target with its least-effort value, range columns, internal force) row by row
 // as frames finish, then summary.json. Exit code 3 when some frame failed or missed a target.
 #include "app/commands.h"
+#include "app/interrupt.h"
 #include "app/output.h"
 #include "app/progress.h"
 #include "app/solve_command.h"
@@ -174,8 +175,14 @@ std::vector<ImpedanceRunOptions::Target> parseTargets(const Model& model,
   // per end point: major, minor, angle (deg) over time, and where each was given
   std::map<int, std::array<std::function<double(double)>, 3>> ellipses;
   std::map<int, std::array<std::string, 3>> ellipseSource;
+  std::map<std::string, std::string> given;  // target label -> where it was given
   auto add = [&](const TargetName& name, Target t, const std::string& where) {
     if (name.ellipse < 0) {
+      // two targets on one entry would be two constraints on one value and two equal columns
+      const auto [first, fresh] = given.emplace(name.entry.label, where);
+      if (!fresh)
+        throw InputError(where + ": '" + name.entry.label + "' already has a target (" +
+                         first->second + ")");
       t.entry = name.entry;
       targets.push_back(std::move(t));
       return;
@@ -298,13 +305,18 @@ int runImpedance(const ImpedanceCommandOptions& o) {
   }
   run.targets = parseTargets(*model, run.endPoints, o);
   for (const std::string& item : o.range)
-    for (const std::string& text : split(item, ','))
+    for (const std::string& text : split(item, ',')) {
       run.range.push_back(parseRange(*model, run.endPoints, text));
+      for (size_t k = 0; k + 1 < run.range.size(); ++k)
+        if (run.range[k].label == run.range.back().label)
+          throw InputError("--range " + text + ": '" + run.range.back().label +
+                           "' is already ranged");
+    }
   if (run.targets.empty() && run.range.empty())
     throw InputError("impedance: give at least one --target, --target-file or --range");
   run.problem.validate(*model);
   run.stiffness.validate();
-  const Trial trial = loadTrial(o.trial, *model);
+  const Trial trial = loadTrial(o.trial, *model, ko.readWindow());
   for (const std::string& w : trial.warnings) std::cerr << "warning: " << w << "\n";
   makeDirectory(o.out);
   const TrialKinematics kin = calcTrialKinematics(*model, trial, ko);
@@ -323,13 +335,20 @@ int runImpedance(const ImpedanceCommandOptions& o) {
   }
 
   // outputs, row by row
+  // a ranged entry that also has a target shares its least-effort column (the same value)
   std::vector<std::string> stiffLabels;
   for (const auto& t : run.targets)
     for (const char* suffix : {"_target", "", "_least_effort"})
       stiffLabels.push_back(t.entry.label + suffix);
-  for (const StiffnessEntry& e : run.range)
+  std::vector<bool> rangeLeastColumn;
+  for (const StiffnessEntry& e : run.range) {
+    const bool targeted = std::any_of(run.targets.begin(), run.targets.end(),
+                                      [&](const auto& t) { return t.entry.label == e.label; });
+    rangeLeastColumn.push_back(!targeted);
     for (const char* suffix : {"_min", "_least_effort", "_max"})
-      stiffLabels.push_back(e.label + suffix);
+      if (!targeted || std::string(suffix) != "_least_effort")
+        stiffLabels.push_back(e.label + suffix);
+  }
   stiffLabels.push_back("internal_force_N");
   StoStream activations(o.out + "/activations.sto", "activations", model->muscles().names);
   StoStream forces(o.out + "/forces.sto", "forces", model->muscles().names);
@@ -341,17 +360,27 @@ int runImpedance(const ImpedanceCommandOptions& o) {
     if (r.activations.size() == model->nm()) {
       activations.append(r.time, r.activations);
       forces.append(r.time, r.forces);
-      Eigen::VectorXd row(3 * nt + 3 * nr + 1);
-      for (int t = 0; t < nt; ++t)
-        row.segment(3 * t, 3) << r.targetValue[t], r.achieved[t], r.leastEffort[t];
-      for (int k = 0; k < nr; ++k)
-        row.segment(3 * nt + 3 * k, 3) << r.rangeMin[k], r.rangeLeastEffort[k], r.rangeMax[k];
-      row[row.size() - 1] = r.internalForceNorm;
+      Eigen::VectorXd row(stiffLabels.size());
+      Eigen::Index c = 0;
+      for (int t = 0; t < nt; ++t) {
+        row[c++] = r.targetValue[t];
+        row[c++] = r.achieved[t];
+        row[c++] = r.leastEffort[t];
+      }
+      for (int k = 0; k < nr; ++k) {
+        row[c++] = r.rangeMin[k];
+        if (rangeLeastColumn[k]) row[c++] = r.rangeLeastEffort[k];
+        row[c++] = r.rangeMax[k];
+      }
+      row[c] = r.internalForceNorm;
       stiffness.append(r.time, row);
     }
     progress.update(index + 1);
   };
+  InterruptScope interrupt;
+  run.stop = &interrupt.stopFlag();
   const ImpedanceTrialResult result = solveImpedance(*model, frames, run);
+  const int done = static_cast<int>(result.frames.size());
   progress.finish();
   for (StoStream* s : {&activations, &forces, &stiffness}) s->finish();
 
@@ -387,7 +416,9 @@ int runImpedance(const ImpedanceCommandOptions& o) {
   nlohmann::json s;
   s["model"] = model->name();
   s["trial"] = trial.name;
-  s["frames"] = nf;
+  s["frames"] = done;
+  s["interrupted"] = result.interrupted;
+  if (result.interrupted) s["frames_requested"] = nf;
   s["mode"] = o.mode;
   s["muscle_model"] = o.muscle;
   s["short_range_gamma"] = o.gamma;
@@ -398,13 +429,14 @@ int runImpedance(const ImpedanceCommandOptions& o) {
   s["target_file"] = o.targetFile;
   s["range"] = o.range;
   s["max_torque_residual_Nm"] = maxResidual;
-  s["target_met_fraction"] = nt > 0 && nf > 0 ? static_cast<double>(met) / nf : 1.0;
+  s["target_met_fraction"] = nt > 0 && done > 0 ? static_cast<double>(met) / done : 1.0;
   s["infeasible"] = infeasible;
   s["max_internal_force_N"] = maxInternal;
   s["time_per_frame_ms_median"] = median(frameMs);
   s["status_counts"] = statusCounts;
   s["failed_frames"] = failed;
   writeJson(o.out + "/summary.json", s);
+  if (result.interrupted) return reportInterrupted(interrupt, done, nf, o.out);
 
   std::cout << "impedance on " << nf << " frames of trial '" << trial.name << "', model '"
             << model->name() << "': " << std::setprecision(3) << median(frameMs)

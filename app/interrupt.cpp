@@ -3,6 +3,7 @@
 #include "app/interrupt.h"
 
 #include <csignal>
+#include <iostream>
 
 namespace sinew::app {
 namespace {
@@ -42,5 +43,14 @@ InterruptScope::~InterruptScope() {
 const std::atomic<bool>& InterruptScope::stopFlag() const { return g_stop; }
 
 int InterruptScope::signal() const { return g_signal; }
+
+int reportInterrupted(const InterruptScope& scope, int done, int total, const std::string& out,
+                      const std::string& what) {
+  std::cerr << "sinew: interrupted by signal " << scope.signal() << " after " << done;
+  if (total > 0) std::cerr << " of " << total;
+  std::cerr << " " << what << "; their results are in " << out
+            << " (summary.json says \"interrupted\": true)\n";
+  return scope.exitCode();
+}
 
 }  // namespace sinew::app

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <atomic>
+#include <string>
 
 namespace sinew::app {
 
@@ -23,5 +24,10 @@ class InterruptScope {
   /** 128 + signal(): the exit code of an interrupted command. */
   int exitCode() const { return 128 + signal(); }
 };
+
+/** Says on stderr that the command was interrupted after `done` of `total` steps (frames,
+ * evaluations, iterations: `what`) with its results in `out`; returns scope.exitCode(). */
+int reportInterrupted(const InterruptScope& scope, int done, int total, const std::string& out,
+                      const std::string& what = "frames");
 
 }  // namespace sinew::app

@@ -7,6 +7,7 @@
 // and summary.json; a progress line per Ipopt iteration on stderr unless --no-progress.
 // Exit code 3 when Ipopt found no usable solution.
 #include "app/commands.h"
+#include "app/interrupt.h"
 #include "app/output.h"
 #include "app/solve_command.h"
 
@@ -23,6 +24,7 @@
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 
 namespace sinew::app {
 namespace {
@@ -100,13 +102,18 @@ int runOptimalControl(OptimalControlCommandOptions o) {
   }
   run.solve.tolerance = o.tolerance > 0.0 ? o.tolerance : opensim ? 1e-4 : 1e-6;
   run.solve.maxIterations = o.maxIterations;
-  if (!k.noProgress) {
-    run.solve.onIteration = [](const IterationReport& r) {
+  // an interrupt ends Ipopt at its next iteration: the callback's exception stops the solve
+  InterruptScope interrupt;
+  int iterations = 0;
+  run.solve.onIteration = [&interrupt, &iterations,
+                           progress = !k.noProgress](const IterationReport& r) {
+    iterations = r.iteration;
+    if (interrupt.stopFlag().load()) throw std::runtime_error("interrupted");
+    if (progress)
       std::fprintf(stderr,
                    "iteration %4d  objective %.6e  infeasibility %.2e  dual %.2e  mu %.1e\n",
                    r.iteration, r.objective, r.primalInfeasibility, r.dualInfeasibility, r.barrier);
-    };
-  }
+  };
   run.problem.validate(*model);
 
   // the trial and its kinematics, as sinew solve
@@ -116,8 +123,9 @@ int runOptimalControl(OptimalControlCommandOptions o) {
     throw InputError(
         "--external-loads goes with a bare .mot/.sto/.trc; a trial manifest names "
         "its own loads");
-  const Trial trial = bare ? loadOpenSimTrial(k.trial, k.externalLoads, *model, &dataWarnings)
-                           : loadTrial(k.trial, *model);
+  const Trial trial =
+      bare ? loadOpenSimTrial(k.trial, k.externalLoads, *model, &dataWarnings, ko.readWindow())
+           : loadTrial(k.trial, *model, ko.readWindow());
   for (const std::string& w : dataWarnings) std::cerr << "warning: " << w << "\n";
   makeDirectory(k.out);
   const TrialKinematics kin = opensim && (trial.hasCoordinates() || trial.hasMarkers())
@@ -131,6 +139,19 @@ int runOptimalControl(OptimalControlCommandOptions o) {
                        run.problem.emgMask);
 
   const OptimalControlTrialResult r = solveOptimalControl(*model, kin, run, emgTargets);
+  if (interrupt.stopFlag().load()) {
+    // the iterate Ipopt stopped at is no solution: no tables, a summary that says so
+    const nlohmann::json s = {{"model", model->name()},
+                              {"trial", trial.name},
+                              {"interrupted", true},
+                              {"iterations", iterations},
+                              {"max_iterations", run.solve.maxIterations},
+                              {"frames", 0},
+                              {"status", "interrupted"}};
+    writeJson(k.out + "/summary.json", s);
+    return reportInterrupted(interrupt, iterations, run.solve.maxIterations, k.out,
+                             "Ipopt iterations (no tables written)");
+  }
 
   // tables
   const std::vector<std::string>& muscles = model->muscles().names;
@@ -267,9 +288,12 @@ void registerOptimalControlCommands(CLI::App& app) {
                   "(default 0: off)");
   cmd->add_option("--weld-joints", o->weldJoints,
                   "NAME,...: joints held at their default pose, as welds (e.g. subtalar, mtp)");
+  // a negative tolerance once fell back to the default silently
   cmd->add_option("--tolerance", o->tolerance,
-                  "Ipopt convergence and constraint tolerance (default 1e-6; opensim 1e-4)");
-  cmd->add_option("--max-iterations", o->maxIterations, "Ipopt iteration limit (default 1000)");
+                  "Ipopt convergence and constraint tolerance (default 1e-6; opensim 1e-4)")
+      ->check(numberIn(1e-14, 1.0));
+  cmd->add_option("--max-iterations", o->maxIterations, "Ipopt iteration limit (default 1000)")
+      ->check(numberIn(1, 1e6));
   addRunner(cmd, [o] { return runOptimalControl(*o); });
 }
 

@@ -2,6 +2,7 @@
 // solution (forces.sto, activations.sto, reserves.sto from `sinew solve`) through the forward
 // dynamics and compares the motion with the trial's.
 #include "app/commands.h"
+#include "app/interrupt.h"
 #include "app/output.h"
 
 #include "capture/io/sto.h"
@@ -67,21 +68,24 @@ int runReconstruct(const ReconstructOptions& o) {
   ro.validate();
 
   const auto model = loadModel(o.model);
-  const Trial trial = loadTrial(o.trial, *model);
-  for (const std::string& w : trial.warnings) std::cerr << "warning: " << w << "\n";
   const std::string forcesFile = o.solution + "/forces.sto";
   const std::string activationsFile = o.solution + "/activations.sto";
   const std::string reservesFile = o.solution + "/reserves.sto";
   const TimeSeries forces = readSto(forcesFile);
   const TimeSeries activations = readSto(activationsFile);
   const TimeSeries reserves = readSto(reservesFile);
+  if (forces.numSamples() < 2)
+    throw InputError(forcesFile + ": " + std::to_string(forces.numSamples()) +
+                     " rows; a replay needs at least two frames");
 
-  // the captured motion at the solution's frames
+  // the captured motion at the solution's frames (only that part of the trial is read)
   TrialKinematicsOptions ko;
   ko.lowpassHz = o.lowpass;
   ko.useAccelerometers = !o.noAccelerometers;
   ko.startTime = forces.time[0] - 1e-9;
   ko.endTime = forces.time[forces.numSamples() - 1] + 1e-9;
+  const Trial trial = loadTrial(o.trial, *model, ko.readWindow());
+  for (const std::string& w : trial.warnings) std::cerr << "warning: " << w << "\n";
   const TrialKinematics kin = calcTrialKinematics(*model, trial, ko);
   for (const std::string& w : kin.warnings) std::cerr << "warning: " << w << "\n";
   if (kin.time.size() < 2)
@@ -122,7 +126,10 @@ int runReconstruct(const ReconstructOptions& o) {
     in.reserves.col(j) += r.data.col(c);
   }
 
+  InterruptScope interrupt;
+  ro.stop = &interrupt.stopFlag();
   const ReconstructionResult res = reconstruct(*model, in, ro);
+  const bool interrupted = interrupt.stopFlag().load();
 
   // outputs: reconstructed q and u, the captured ones, the summary, the figures
   makeDirectory(o.out);
@@ -146,6 +153,7 @@ int runReconstruct(const ReconstructOptions& o) {
   s["feedback"] = {{"kp", ro.kp}, {"kd", ro.kd}};
   s["frames"] = kin.time.size();
   s["frames_reached"] = reached;
+  s["interrupted"] = interrupted;
   for (int j = 0; j < model->nq(); ++j) {
     const Coordinate& c = model->coordinates()[j];
     const double scale = c.rotational ? 1.0 / kDeg : 1.0;
@@ -206,6 +214,9 @@ int runReconstruct(const ReconstructOptions& o) {
   for (int k = 0; k < std::min(6, model->nq()); ++k)
     s["largest_errors"].push_back(coords[order[k]]);
   writeJson(o.out + "/summary.json", s);
+  if (interrupted)
+    return reportInterrupted(interrupt, static_cast<int>(reached),
+                             static_cast<int>(kin.time.size()), o.out);
   drawFigures("reconstruct", o.out);
 
   std::cout << "reconstructed " << reached << " of " << kin.time.size()

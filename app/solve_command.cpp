@@ -276,8 +276,11 @@ int runSolve(SolveCommandOptions o) {
     throw InputError(
         "--external-loads goes with a bare .mot/.sto/.trc/.c3d; a trial manifest names "
         "its own loads");
-  const Trial trial = bare ? loadOpenSimTrial(o.trial, o.externalLoads, *model, &dataWarnings)
-                           : loadTrial(o.trial, *model);
+  // only the rows --time needs are read, unless the whole trial is to be exported
+  const TimeWindow window = o.exportTrial.empty() ? ko.readWindow() : TimeWindow{};
+  const Trial trial =
+      bare ? loadOpenSimTrial(o.trial, o.externalLoads, *model, &dataWarnings, window)
+           : loadTrial(o.trial, *model, window);
   dataWarnings.insert(dataWarnings.end(), trial.warnings.begin(), trial.warnings.end());
   for (const std::string& w : dataWarnings) std::cerr << "warning: " << w << "\n";
   makeDirectory(o.out);
@@ -465,12 +468,9 @@ int runSolve(SolveCommandOptions o) {
   s["status_counts"] = statusCounts;
   s["failed_frames"] = failed;
   writeJson(o.out + "/summary.json", s);
-  if (result.interrupted) {
-    std::cerr << "sinew: interrupted by signal " << interrupt.signal() << " after "
-              << result.frames.size() << " of " << frames.size() << " frames; their results are in "
-              << o.out << " (summary.json says \"interrupted\": true)\n";
-    return interrupt.exitCode();
-  }
+  if (result.interrupted)
+    return reportInterrupted(interrupt, static_cast<int>(result.frames.size()),
+                             static_cast<int>(frames.size()), o.out);
 
   std::cout << "solved " << result.frames.size() << " frames of trial '" << trial.name
             << "' on model '" << model->name() << "' with " << result.solver << " (" << o.threads

@@ -133,7 +133,8 @@ bool isOpenSimDataFile(const std::string& path) {
 }
 
 Trial loadOpenSimTrial(const std::string& dataPath, const std::string& externalLoadsPath,
-                       const Model& model, std::vector<std::string>* warnings) {
+                       const Model& model, std::vector<std::string>* warnings,
+                       const TimeWindow& window) {
   if (!isOpenSimDataFile(dataPath))
     throw InputError(dataPath + ": expected a .mot, .sto, .trc or .c3d file");
   // loads and markers through the manifest loader, so they are checked as a manifest's are
@@ -148,10 +149,10 @@ Trial loadOpenSimTrial(const std::string& dataPath, const std::string& externalL
     m.externalLoads = loads.loads;
     if (warnings) warnings->insert(warnings->end(), loads.warnings.begin(), loads.warnings.end());
   }
-  Trial t = loadTrial(m, model);
+  Trial t = loadTrial(m, model, window);
   t.description = "OpenSim data " + dataPath +
                   (externalLoadsPath.empty() ? "" : " with external loads " + externalLoadsPath);
-  if (!markers) t.coordinates = modelCoordinates(readSto(dataPath), model, dataPath, warnings);
+  if (!markers) t.coordinates = readCoordinates(dataPath, model, warnings, window);
   validateTrial(t, model);
   return t;
 }

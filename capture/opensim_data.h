@@ -42,9 +42,10 @@ bool isOpenSimDataFile(const std::string& path);
  * externalLoadsPath is not empty, an ExternalLoads .xml. Coordinates map to the model by name;
  * locked coordinates missing from the file take their default, other missing ones are an
  * InputError naming them. Notes (e.g. "no inDegrees in the header: read as degrees") are appended
- * to warnings when it is not null. */
+ * to warnings when it is not null. Only the .sto/.mot rows in window are read (loadTrial). */
 Trial loadOpenSimTrial(const std::string& dataPath, const std::string& externalLoadsPath,
-                       const Model& model, std::vector<std::string>* warnings = nullptr);
+                       const Model& model, std::vector<std::string>* warnings = nullptr,
+                       const TimeWindow& window = {});
 
 /** OpenSim's coordinate low-pass of one column x (n >= 4) sampled at fs Hz, cut-off fc Hz per
  * pass: pad n/2 samples at each end by odd reflection, filtfilt a 3rd-order Butterworth, unpad. */

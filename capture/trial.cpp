@@ -104,6 +104,7 @@ bool isC3d(const std::string& path) {
  * c3dGroundReactions (forces at the centre of pressure). */
 class StoCache {
  public:
+  explicit StoCache(const TimeWindow& window) : m_window(window) {}
   const TimeSeries& get(const std::string& path) {
     auto it = m_files.find(path);
     if (it == m_files.end()) {
@@ -112,7 +113,7 @@ class StoCache {
         const C3dData data = readC3d(path);
         table = c3dGroundReactions(data, readForcePlates(data));
       } else {
-        table = readSto(path);
+        table = readSto(path, m_window);
       }
       it = m_files.emplace(path, std::move(table)).first;
     }
@@ -120,6 +121,7 @@ class StoCache {
   }
 
  private:
+  TimeWindow m_window;
   std::map<std::string, TimeSeries> m_files;
 };
 
@@ -136,11 +138,6 @@ void requireSamples(int ns, int needed, const std::string& file) {
   if (ns < needed)
     throw InputError(file + ": " + std::to_string(ns) + " samples, at least " +
                      std::to_string(needed) + " needed");
-}
-
-TimeSeries loadCoordinates(const std::string& file, const Model& model,
-                           std::vector<std::string>* warnings) {
-  return modelCoordinates(readSto(file), model, file, warnings);
 }
 
 MarkerSeries loadMarkers(const std::string& file, const Model& model) {
@@ -171,14 +168,15 @@ double accelerationUnit(const std::string& units, const std::string& where) {
 // The table of a {file, channels} accelerometer entry: columns renamed to the model's channels,
 // in m/s² from the .c3d's ANALOG:UNITS (a .sto is taken as m/s²).
 TimeSeries mappedAccelerometers(const std::string& file,
-                                const std::vector<std::pair<std::string, std::string>>& channels) {
+                                const std::vector<std::pair<std::string, std::string>>& channels,
+                                const TimeWindow& window) {
   C3dData c3d;
   TimeSeries raw;
   if (isC3d(file)) {
     c3d = readC3d(file);
     raw = c3dAnalog(c3d);
   } else {
-    raw = readSto(file);
+    raw = readSto(file, window);
   }
   TimeSeries out;
   out.name = raw.name;
@@ -197,8 +195,10 @@ TimeSeries mappedAccelerometers(const std::string& file,
 }
 
 TimeSeries loadAccelerometers(const std::string& file, const Model& model,
-                              const std::vector<std::pair<std::string, std::string>>& mapping) {
-  const TimeSeries raw = mapping.empty() ? readSto(file) : mappedAccelerometers(file, mapping);
+                              const std::vector<std::pair<std::string, std::string>>& mapping,
+                              const TimeWindow& window) {
+  const TimeSeries raw =
+      mapping.empty() ? readSto(file, window) : mappedAccelerometers(file, mapping, window);
   const std::vector<std::string> channels = accelerometerChannelNames(model);
   for (const std::string& label : raw.labels) {
     if (std::find(channels.begin(), channels.end(), label) == channels.end())
@@ -322,8 +322,9 @@ TrialLoad loadExternalLoad(const ExternalLoadSpec& spec, const Model& model, Sto
   return load;
 }
 
-TimeSeries loadEmg(const EmgSpec& spec, const Model& model) {
-  const TimeSeries raw = isC3d(spec.file) ? c3dAnalog(readC3d(spec.file)) : readSto(spec.file);
+TimeSeries loadEmg(const EmgSpec& spec, const Model& model, const TimeWindow& window) {
+  const TimeSeries raw =
+      isC3d(spec.file) ? c3dAnalog(readC3d(spec.file)) : readSto(spec.file, window);
   TimeSeries out;
   out.name = raw.name;
   out.time = raw.time;
@@ -355,6 +356,24 @@ void checkTimeRange(const Trial& trial, const std::string& where) {
 }
 
 }  // namespace
+
+TimeSeries readCoordinates(const std::string& file, const Model& model,
+                           std::vector<std::string>* warnings, const TimeWindow& window) {
+  TimeSeries raw = readSto(file, window);
+  const bool bounded = window.start != -std::numeric_limits<double>::infinity() ||
+                       window.end != std::numeric_limits<double>::infinity();
+  if (bounded && raw.numSamples() < 4) {
+    std::ostringstream msg;
+    msg << file << ": " << raw.numSamples() << " rows in or next to [" << window.start << ", "
+        << window.end
+        << "] s (the time range asked for, with its filter margins); at least 4 needed";
+    if (raw.numSamples() > 0)
+      msg << " (the rows there are at " << raw.time[0] << " to " << raw.time[raw.numSamples() - 1]
+          << " s)";
+    throw InputError(msg.str());
+  }
+  return modelCoordinates(std::move(raw), model, file, warnings);
+}
 
 TimeSeries modelCoordinates(TimeSeries raw, const Model& model, const std::string& file,
                             std::vector<std::string>* warnings) {
@@ -549,39 +568,42 @@ TrialManifest readTrialManifest(const std::string& path) {
   return parseTrialManifest(text.str(), path);
 }
 
-Trial loadTrial(const TrialManifest& manifest, const Model& model) {
+Trial loadTrial(const TrialManifest& manifest, const Model& model, const TimeWindow& window) {
   Trial t;
   t.name = manifest.name;
   t.description = manifest.description;
   t.source = manifest.file;
   if (!manifest.coordinates.empty())
-    t.coordinates = loadCoordinates(manifest.coordinates, model, &t.warnings);
+    t.coordinates = readCoordinates(manifest.coordinates, model, &t.warnings, window);
   if (!manifest.markers.empty()) t.markers = loadMarkers(manifest.markers, model);
   if (!manifest.accelerometers.empty())
     t.accelerometers =
-        loadAccelerometers(manifest.accelerometers, model, manifest.accelerometerChannels);
-  StoCache cache;
+        loadAccelerometers(manifest.accelerometers, model, manifest.accelerometerChannels, window);
+  StoCache cache(window);
   for (const ExternalLoadSpec& s : manifest.externalLoads)
     t.externalLoads.push_back(loadExternalLoad(s, model, cache, t.markers));
   t.emgSpec = manifest.emg;
-  if (!manifest.emg.file.empty()) t.emg = loadEmg(manifest.emg, model);
-  if (!manifest.truth.empty()) t.truth = readSto(manifest.truth);
+  if (!manifest.emg.file.empty()) t.emg = loadEmg(manifest.emg, model, window);
+  if (!manifest.truth.empty()) t.truth = readSto(manifest.truth, window);
   t.startTime = manifest.startTime;
   t.endTime = manifest.endTime;
-  checkTimeRange(t, manifest.file);
+  // a caller that bounds what is read has chosen its own times, which take time_range's place
+  if (window.start == -std::numeric_limits<double>::infinity() &&
+      window.end == std::numeric_limits<double>::infinity())
+    checkTimeRange(t, manifest.file);
   return t;
 }
 
 std::string builtinTrialDir() { return builtinModelDir() + "/trials"; }
 
-Trial loadTrial(const std::string& nameOrPath, const Model& model) {
+Trial loadTrial(const std::string& nameOrPath, const Model& model, const TimeWindow& window) {
   fs::path p(nameOrPath);
   std::error_code ec;  // (a symlink loop or an over-long name: no such trial, not an exception)
   if (fs::is_directory(p, ec)) p /= "trial.yaml";
-  if (fs::is_regular_file(p, ec)) return loadTrial(readTrialManifest(p.string()), model);
+  if (fs::is_regular_file(p, ec)) return loadTrial(readTrialManifest(p.string()), model, window);
   const fs::path builtin = fs::path(builtinTrialDir()) / nameOrPath / "trial.yaml";
   if (fs::is_regular_file(builtin, ec))
-    return loadTrial(readTrialManifest(builtin.string()), model);
+    return loadTrial(readTrialManifest(builtin.string()), model, window);
   if (nameOrPath == kDemoTrialName) return makeDemoTrial(model);
   throw InputError("no trial manifest '" + nameOrPath +
                    "' and no built-in trial of that name; built-in: " + kDemoTrialName);

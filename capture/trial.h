@@ -9,6 +9,7 @@
 // (capture/trial_kinematics.h).
 #pragma once
 
+#include "capture/io/sto.h"
 #include "capture/io/time_series.h"
 #include "capture/io/trc.h"
 #include "model/model.h"
@@ -95,10 +96,12 @@ struct Trial {
   bool hasAccelerometers() const { return accelerometers.numSamples() > 0; }
 };
 
-/** Reads every file of a manifest and validates it against the model (see TRIAL_FORMAT.md). */
-Trial loadTrial(const TrialManifest& manifest, const Model& model);
+/** Reads every file of a manifest and validates it against the model (see TRIAL_FORMAT.md). Of
+ * the .sto/.mot files only the rows in `window` are kept and read (capture/io/sto.h), so memory
+ * and time follow the part of a long trial that is used (TrialKinematicsOptions::readWindow). */
+Trial loadTrial(const TrialManifest& manifest, const Model& model, const TimeWindow& window = {});
 /** A built-in trial name (`demo`), a manifest path, or a folder holding trial.yaml. */
-Trial loadTrial(const std::string& nameOrPath, const Model& model);
+Trial loadTrial(const std::string& nameOrPath, const Model& model, const TimeWindow& window = {});
 
 /** Directory of built-in trial folders (model/data/trials). */
 std::string builtinTrialDir();
@@ -117,6 +120,10 @@ std::string writeTrial(const std::string& dir, const Trial& trial, const Model& 
  * IK writes such SIMM headers and its tools read them as degrees), which is added to warnings. */
 TimeSeries modelCoordinates(TimeSeries raw, const Model& model, const std::string& file,
                             std::vector<std::string>* warnings = nullptr);
+/** modelCoordinates of readSto(file, window); InputError naming the file and the window when
+ * fewer than 4 rows are in it. */
+TimeSeries readCoordinates(const std::string& file, const Model& model,
+                           std::vector<std::string>* warnings, const TimeWindow& window);
 
 /** Checks a trial built in memory as loadTrial would (sizes, labels, finite values, time). */
 void validateTrial(const Trial& trial, const Model& model);

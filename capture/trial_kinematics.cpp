@@ -124,6 +124,16 @@ void TrialKinematicsOptions::validate() const {
   fusion.validate();
 }
 
+TimeWindow TrialKinematicsOptions::readWindow() const {
+  // a zero-lag Butterworth's transient falls by e^(-2π fc t ζ) (ζ ≈ 0.5 for order 3): after 10
+  // periods below 1e-13; a not-a-knot spline's end effect falls by about 0.27 per knot
+  const double margin = std::max(1.0, lowpassHz > 0.0 ? 10.0 / lowpassHz : 0.0);
+  TimeWindow w;
+  if (!std::isnan(startTime)) w.start = startTime - margin;
+  if (!std::isnan(endTime)) w.end = endTime + margin;
+  return w;
+}
+
 TrialKinematics calcTrialKinematics(const Model& model, const Trial& trial,
                                     const TrialKinematicsOptions& options) {
   options.validate();

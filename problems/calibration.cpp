@@ -27,6 +27,11 @@ struct FrameFailure : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/** The run's stop flag was raised (a SIGINT): ends the fit at the best point so far. */
+struct Interrupted : std::runtime_error {
+  Interrupted() : std::runtime_error("calibration: interrupted") {}
+};
+
 /** Short names of the NLopt algorithms that suit a bounded fit; anything else is passed on. */
 std::string nloptName(const std::string& name) {
   static const std::map<std::string, std::string> aliases = {
@@ -211,6 +216,7 @@ class CalibrationProblem : public Problem {
 
   /** J and its parts at θ (np): one solve of every frame. */
   CalibrationObjective evaluate(const Eigen::VectorXd& theta) const {
+    if (interrupted()) throw Interrupted();
     const EmgCalibration c = calibration(theta);
     Eigen::VectorXd mask;
     const Eigen::MatrixXd targets = calcCalibratedEmgTargets(m_trial, m_model, m_times, c, mask);
@@ -220,6 +226,7 @@ class CalibrationProblem : public Problem {
     StaticOptimizationRunOptions run = m_run;
     run.problem.forceScale = c.forceScale;
     const StaticOptimizationTrialResult r = solveStaticOptimization(m_model, frames, run);
+    if (r.interrupted) throw Interrupted();  // J over some of the frames is no J
     ++m_evaluations;
 
     // the parts: EMG mismatch, reserve share of the torque, distance from the start
@@ -257,7 +264,11 @@ class CalibrationProblem : public Problem {
     for (int k : m_free) j.prior += std::pow(std::log(theta[k] / m_theta0[k]), 2);
     j.prior /= static_cast<double>(m_free.size());
     j.total = j.emg + m_options.reserveWeight * j.reserve + m_options.priorWeight * j.prior;
-    m_best = std::min(m_best, j.total);
+    if (j.total < m_best) {
+      m_best = j.total;
+      m_bestTheta = theta;
+      m_bestParts = j;
+    }
     if (m_options.onEvaluation) m_options.onEvaluation(m_evaluations, j.total, m_best);
     return j;
   }
@@ -303,6 +314,14 @@ class CalibrationProblem : public Problem {
   SparsityPattern m_empty;
   mutable int m_evaluations = 0;
   mutable double m_best = std::numeric_limits<double>::infinity();
+  mutable Eigen::VectorXd m_bestTheta;  // (np) where m_best was found
+  mutable CalibrationObjective m_bestParts;
+
+ public:
+  bool interrupted() const { return m_run.stop && m_run.stop->load(); }
+  /** The best θ evaluated so far and its J (empty before the first evaluation). */
+  const Eigen::VectorXd& bestTheta() const { return m_bestTheta; }
+  const CalibrationObjective& bestParts() const { return m_bestParts; }
 };
 
 }  // namespace
@@ -368,10 +387,21 @@ CalibrationResult calibrateEmg(const Model& model, const Trial& trial,
   } catch (const FrameFailure& e) {
     out.status = Status::EvaluationFailure;
     out.message = e.what();
+  } catch (const Interrupted&) {  // before the first evaluation finished
   }
-  if (out.status == Status::EvaluationFailure) fitted = theta0;
+  out.interrupted = problem.interrupted();
+  if (out.interrupted) {
+    // the best point evaluated (NLopt's own x is wherever it was probing); no further solve
+    out.status = Status::IterationLimit;
+    out.message = "interrupted after " + std::to_string(problem.evaluations()) + " evaluations";
+    if (problem.bestTheta().size() > 0) fitted = problem.bestTheta();
+    out.after = problem.bestTheta().size() > 0 ? problem.bestParts() : out.before;
+  } else if (out.status == Status::EvaluationFailure) {
+    fitted = theta0;
+  }
   // the fit's own result: NLopt's best point, solved once more for its parts
-  out.after = out.status == Status::EvaluationFailure ? out.before : problem.evaluate(fitted);
+  if (!out.interrupted)
+    out.after = out.status == Status::EvaluationFailure ? out.before : problem.evaluate(fitted);
   out.parameters = problem.parameters(fitted);
   out.calibration = problem.calibration(fitted);
   out.evaluations = problem.evaluations();

@@ -55,7 +55,7 @@ struct ParameterBounds {
 
 struct CalibrationOptions {
   /** The per-frame solves: reserves and emgWeight > 0 required; the feasibility check and the
-   * frame callback are not used. */
+   * frame callback are not used. When its stop flag is raised the fit ends (result.interrupted). */
   StaticOptimizationRunOptions run;
   double reserveWeight = 1.0;  ///< w_r >= 0
   double priorWeight = 1e-4;   ///< w_p >= 0
@@ -99,6 +99,9 @@ struct CalibrationResult {
   std::string algorithm;  ///< as NLopt names it
   int evaluations = 0;    ///< trial solves, finite-difference ones included
   double seconds = 0.0;
+  /** options.run.stop was raised: the values are the best evaluated so far, status
+   * IterationLimit. */
+  bool interrupted = false;
 };
 
 /** Calibrates on the frames (their tau, or inverse dynamics of q, u, udot and loads when empty)

@@ -568,6 +568,10 @@ ImpedanceTrialResult solveImpedance(const Model& model,
   const int nr = static_cast<int>(options.range.size());
   std::vector<std::vector<LinearForm>> endPointForms(options.endPoints.size());
   for (size_t f = 0; f < frames.size(); ++f) {
+    if (options.stop && options.stop->load()) {
+      out.interrupted = true;
+      break;
+    }
     const StaticOptimizationFrame& frame = frames[f];
     const auto t0 = Clock::now();
     ImpedanceFrameResult r;

@@ -208,6 +208,9 @@ struct ImpedanceRunOptions {
   std::string solver = "fast";
   SolveOptions solve;  ///< Ipopt tolerance and iteration limit
   std::function<void(int index, const struct ImpedanceFrameResult&)> onFrame;
+  /** When set and it becomes true (a SIGINT, app/interrupt.h), no further frame is started: the
+   * result holds the frames delivered to onFrame so far and interrupted is true. */
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct ImpedanceFrameResult {
@@ -232,6 +235,7 @@ struct ImpedanceFrameResult {
 };
 
 struct ImpedanceTrialResult {
+  bool interrupted = false;  ///< stopped through ImpedanceRunOptions::stop: frames is the prefix
   std::vector<ImpedanceFrameResult> frames;
 };
 

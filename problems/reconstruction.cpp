@@ -94,6 +94,7 @@ ReconstructionResult reconstruct(const Model& model, const ReconstructionInput& 
   const SplineTable qRef(in.time, in.qRef), uRef(in.time, in.uRef);
   Eigen::VectorXd active, passive;
   ForceLaw law = [&](double t, Workspace& ws) -> Eigen::VectorXd {
+    if (options.stop && options.stop->load()) throw ReplayStop("interrupted", t, "");
     for (int j = 0; j < nq; ++j) {
       const Coordinate& c = model.coordinates()[j];
       if (!std::isfinite(ws.q[j]) || !std::isfinite(ws.u[j])) {

@@ -39,6 +39,9 @@ struct ReconstructionOptions {
   double exceedDeg = 5.0;  // threshold for time_to_exceed
   bool stopOutsideRange = true;
   IntegratorOptions integrator;
+  /** When set and it becomes true (a SIGINT, app/interrupt.h), the replay ends at the next
+   * evaluation, as at an event: the times reached are kept, stopReason "interrupted". */
+  const std::atomic<bool>* stop = nullptr;
   void validate() const;
 };
 

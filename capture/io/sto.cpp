@@ -43,7 +43,7 @@ void declare(std::optional<int>& slot, int value, const std::string& where,
 
 }  // namespace
 
-TimeSeries parseSto(std::istream& in, const std::string& source) {
+TimeSeries parseSto(std::istream& in, const std::string& source, const TimeWindow& window) {
   TimeSeries series;
   std::optional<int> declaredRows, declaredColumns;
   std::string line;
@@ -113,11 +113,16 @@ TimeSeries parseSto(std::istream& in, const std::string& source) {
     throw InputError(labelWhere + ": header declares " + std::to_string(*declaredColumns) +
                      " columns (time included) but the label line has " + std::to_string(nc));
   }
+  // a lookup by label would silently take the first of two (sinew impedance once wrote such files)
+  io_detail::requireUniqueLabels(labels, labelWhere);
   series.labels.assign(labels.begin() + 1, labels.end());
 
   std::vector<double> values;  // row-major samples, copied into the matrices once at the end
   std::vector<int> rowLines;
-  while (io_detail::readLine(in, line)) {
+  int rowsRead = 0;       // every data row, kept or not, for the nRows check
+  bool pastEnd = false;   // stopped at the first row after window.end
+  double lastTime = 0.0;  // of the last row read
+  while (!pastEnd && io_detail::readLine(in, line)) {
     ++lineNumber;
     const auto fields = io_detail::splitWhitespace(line);
     if (fields.empty()) continue;
@@ -135,17 +140,27 @@ TimeSeries parseSto(std::istream& in, const std::string& source) {
       io_detail::checkSampleMagnitude(v, where, "column '" + labels[j] + "'");
       values.push_back(v);
     }
+    const double t = values[values.size() - nc];
+    // the previous row was before the window: this one, if it still is and its time increases,
+    // takes its place (a time that does not increase is kept for the time check to report)
+    if (!rowLines.empty() && lastTime < window.start && t < window.start && t > lastTime) {
+      values.erase(values.end() - 2 * nc, values.end() - nc);
+      rowLines.pop_back();
+    }
     rowLines.push_back(lineNumber);
+    ++rowsRead;
+    lastTime = t;
+    pastEnd = t > window.end;
   }
   const int ns = static_cast<int>(rowLines.size());
-  if (declaredRows && *declaredRows != ns) {
+  if (!pastEnd && declaredRows && *declaredRows != rowsRead) {
     throw InputError(source + ": wrong sample count: header declares " +
-                     std::to_string(*declaredRows) + " rows, file has " + std::to_string(ns));
+                     std::to_string(*declaredRows) + " rows, file has " + std::to_string(rowsRead));
   }
   // a last row that repeats the time before it (OpenSim's tools write one when a run ends on
   // its final time twice): OpenSim's Storage keeps the first, so does this reader, and says so
   // in the header for whoever loads the file to warn
-  if (ns >= 2 &&
+  if (!pastEnd && ns >= 2 &&
       values[static_cast<size_t>(ns - 1) * nc] == values[static_cast<size_t>(ns - 2) * nc]) {
     std::ostringstream note;
     note.precision(17);
@@ -159,15 +174,19 @@ TimeSeries parseSto(std::istream& in, const std::string& source) {
   return series;
 }
 
-TimeSeries readSto(const std::string& path) {
+TimeSeries readSto(const std::string& path, const TimeWindow& window) {
   std::ifstream in = io_detail::openForReading(path);
-  return parseSto(in, path);
+  return parseSto(in, path, window);
 }
 
-void writeSto(std::ostream& out, const TimeSeries& series) {
-  validateTimeSeries(series, "writeSto '" + series.name + "'");
+namespace {
+
+// `where` names the output in messages: the file, or the table when written to a stream
+void writeStoTo(std::ostream& out, const TimeSeries& series, const std::string& where) {
+  validateTimeSeries(series, where);
   if (series.name.find_first_of("=\r\n") != std::string::npos) {
-    throw InputError("writeSto: name '" + series.name + "' contains '=' or a line break");
+    throw InputError(where + ": table name '" + series.name +
+                     "' contains '=' or a line break (it would not read back)");
   }
   out << series.name << "\nversion=1\nnRows=" << series.numSamples()
       << "\nnColumns=" << series.numColumns() + 1
@@ -181,9 +200,15 @@ void writeSto(std::ostream& out, const TimeSeries& series) {
   io_detail::writeTable(out, series, '\t');
 }
 
+}  // namespace
+
+void writeSto(std::ostream& out, const TimeSeries& series) {
+  writeStoTo(out, series, "writing table '" + series.name + "'");
+}
+
 void writeSto(const std::string& path, const TimeSeries& series) {
   OutputFile out(path);
-  writeSto(out.stream(), series);
+  writeStoTo(out.stream(), series, "writing " + path);
   out.commit();
 }
 
