@@ -4,8 +4,11 @@
 #include "capture/io/text_fields.h"
 #include "model/errors.h"
 
+#include <algorithm>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <vector>
 
 namespace sinew::app {
 namespace {
@@ -53,11 +56,52 @@ EmgCalibration readCalibrationFile(const std::string& path, const Model& model) 
 EmgCalibration parseCalibrationFile(const std::string& text, const std::string& path,
                                     const Model& model) {
   nlohmann::json j;
+  // a key given twice in one object: nlohmann keeps the last, silently; refused by name
+  std::vector<std::set<std::string>> keys;  // per open object
+  std::string duplicate;
+  const nlohmann::json::parser_callback_t onEvent = [&](int, nlohmann::json::parse_event_t event,
+                                                        nlohmann::json& parsed) {
+    using E = nlohmann::json::parse_event_t;
+    if (event == E::object_start) keys.emplace_back();
+    if (event == E::object_end && !keys.empty()) keys.pop_back();
+    if (event == E::key && !keys.empty() && !keys.back().insert(parsed.get<std::string>()).second &&
+        duplicate.empty())
+      duplicate = parsed.get<std::string>();
+    return true;
+  };
   try {
-    j = nlohmann::json::parse(text);
+    j = nlohmann::json::parse(text, onEvent);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": not a JSON file (" + e.what() + ")");
   }
+  if (!duplicate.empty()) throw InputError(path + ": key '" + duplicate + "' is given twice");
+  if (!j.is_object())
+    throw InputError(path + ": not a JSON object (is it a sinew calibrate output?)");
+  // unknown keys: a misspelt one would otherwise be ignored (what sinew calibrate writes, and no
+  // more)
+  auto onlyKeys = [&](const nlohmann::json& object, const std::string& where,
+                      std::initializer_list<const char*> known) {
+    if (!object.is_object()) return;
+    for (const auto& item : object.items())
+      if (std::none_of(known.begin(), known.end(),
+                       [&](const char* k) { return item.key() == k; })) {
+        std::string list;
+        for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+        throw InputError(path + ": unknown key '" + item.key() + "'" + where + " (expected " +
+                         list + ")");
+      }
+  };
+  onlyKeys(j, "",
+           {"gains", "activation_dynamics", "force_scales", "objective", "status", "message",
+            "algorithm", "evaluations", "seconds", "model", "trial", "trial_source", "frames",
+            "time_range_s", "settings", "interrupted"});
+  onlyKeys(j.value("activation_dynamics", nlohmann::json()), " in activation_dynamics",
+           {"tau_act", "tau_deact"});
+  for (const char* group : {"gains", "activation_dynamics", "force_scales"})
+    if (j.contains(group) && j[group].is_object())
+      for (const auto& [name, entry] : j[group].items())
+        onlyKeys(entry, std::string(" in ") + group + " '" + name + "'",
+                 {"value", "start", "lower", "upper", "fixed"});
   // every value positive and plausible: a gain or scale of 1e300 passes "> 0" and then trips the
   // QP's assertions; the bounds are far outside any physiological calibration but catch a
   // corrupted or hand-edited file

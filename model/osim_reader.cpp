@@ -380,6 +380,10 @@ void OsimReader::addBody(const XMLElement* b) {
   const std::string what = "body '" + s.name + "'";
   if (s.name.empty()) fail(b, "a body has no name");
   if (s.name == "ground" || s.name == kGroundFrame) fail(b, what + ": name is reserved");
+  // a second body of one name would be unreachable (joints and paths find bodies by name)
+  if (auto it = m_bodyElem.find(s.name); it != m_bodyElem.end())
+    fail(b, "duplicate body name '" + s.name + "' (the first is at line " +
+                std::to_string(it->second->GetLineNum()) + ")");
   s.where = where(b);
   s.mass = requireNumber(b, "mass", what);
   s.com = vec3(b, "mass_center", what);

@@ -96,16 +96,19 @@ TimeSeries readCsv(const std::string& path) {
   return parseCsv(in, path);
 }
 
-void writeCsv(std::ostream& out, const TimeSeries& series) {
-  validateTimeSeries(series, "writeCsv '" + series.name + "'");
+namespace {
+
+// `where` names the output in messages: the file, or the table when written to a stream
+void writeCsvTo(std::ostream& out, const TimeSeries& series, const std::string& where) {
+  validateTimeSeries(series, where);
   for (const auto& label : series.labels) {
     if (label.find_first_of(",\"\r\n") != std::string::npos) {
-      throw InputError("writeCsv: label '" + label + "' contains a comma, quote or line break");
+      throw InputError(where + ": label '" + label + "' contains a comma, quote or line break");
     }
   }
-  const auto checkLine = [](const std::string& text) {
+  const auto checkLine = [&where](const std::string& text) {
     if (text.find_first_of("\r\n") != std::string::npos) {
-      throw InputError("writeCsv: header text '" + text + "' contains a line break");
+      throw InputError(where + ": header text '" + text + "' contains a line break");
     }
   };
   checkLine(series.name);
@@ -118,9 +121,15 @@ void writeCsv(std::ostream& out, const TimeSeries& series) {
   io_detail::writeTable(out, series, ',');
 }
 
+}  // namespace
+
+void writeCsv(std::ostream& out, const TimeSeries& series) {
+  writeCsvTo(out, series, "writing table '" + series.name + "'");
+}
+
 void writeCsv(const std::string& path, const TimeSeries& series) {
   OutputFile out(path);
-  writeCsv(out.stream(), series);
+  writeCsvTo(out.stream(), series, "writing " + path);
   out.commit();
 }
 
