@@ -28,8 +28,10 @@ endif()
 # libFuzzer's coverage, with address and undefined-behaviour checks that abort on the first error
 option(SINEW_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
 if(SINEW_FUZZ)
+  # -O1 and line tables only: stack traces with file:line, at a third of the compile time of -O2 -g
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1")
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer -g)
+                      -fno-omit-frame-pointer -gline-tables-only)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
