@@ -14,6 +14,7 @@
 #include "problems/torque_experiment.h"
 
 #include "tests/support/cli.h"
+#include "tests/support/isometric_emg_trial.h"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -25,6 +26,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -37,17 +39,24 @@ namespace {
 namespace fs = std::filesystem;
 
 struct CliRun {
-  int exitCode = -1;  ///< the exit status, or -1 when killed by a signal
-  int signal = 0;     ///< the signal that killed it, or 0
-  std::string log;    ///< stdout and stderr
+  int exitCode = -1;   ///< the exit status, or -1 when killed by a signal
+  int signal = 0;      ///< the signal that killed it, or 0
+  std::string log;     ///< stdout and stderr
+  long peakRssKb = 0;  ///< the child's peak resident set (wait4's ru_maxrss), kB
 };
+
+/** Where runCli's child writes its stdout and stderr (while it runs, too). */
+std::string cliLogFile() {
+  return testing::TempDir() + "/sinew_reliability_log_" + std::to_string(::getpid()) + ".txt";
+}
 
 /** Runs build/bin/sinew with args (no shell); `child` runs in the child before exec (limits,
  * environment); `whileRunning` runs in the parent with the child's pid. */
+
 CliRun runCli(const std::vector<std::string>& args, const std::function<void()>& child = {},
               const std::function<void(pid_t)>& whileRunning = {}) {
-  const std::string logFile =
-      test::scratchPath("reliability_log_" + std::to_string(::getpid()) + ".txt");
+  const std::string logFile = cliLogFile();
+  fs::remove(logFile);
   const std::string exe = std::string(SINEW_BINARY_DIR) + "/bin/sinew";
   std::vector<char*> argv{const_cast<char*>(exe.c_str())};
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -63,8 +72,10 @@ CliRun runCli(const std::vector<std::string>& args, const std::function<void()>&
   }
   if (whileRunning) whileRunning(pid);
   int status = 0;
-  ::waitpid(pid, &status, 0);
+  struct rusage usage {};
+  ::wait4(pid, &status, 0, &usage);
   CliRun r;
+  r.peakRssKb = usage.ru_maxrss;
   if (WIFEXITED(status)) r.exitCode = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
   std::ifstream in(logFile);
@@ -137,6 +148,19 @@ std::string arm2Trial(const std::string& name, int repeat = 1) {
   return writeTrial(test::freshDir("trial_" + name), t, *model);
 }
 
+/** An arm2 coordinates .mot (degrees) of `rows` rows at 200 Hz: two slow sines. */
+std::string armCoordinates(int rows) {
+  std::ostringstream s;
+  s.precision(10);
+  s << "coordinates\nversion=1\nnRows=" << rows << "\nnColumns=3\ninDegrees=yes\nendheader\n"
+    << "time\tshoulder\telbow\n";
+  for (int i = 0; i < rows; ++i) {
+    const double t = i / 200.0;
+    s << t << "\t" << 30 + 20 * std::sin(t) << "\t" << 60 + 30 * std::sin(1.3 * t) << "\n";
+  }
+  return s.str();
+}
+
 // --- crashes ---------------------------------------------------------------------------------
 
 TEST(Reliability, AccelerometerAxesMustBeOneToThreeOfXyz) {
@@ -170,6 +194,9 @@ TEST(Reliability, OptionValuesAreCheckedByTheParser) {
   expectRefused(runCli({"emg", "arm2", "demo", out, "--out", out, "--delay", "nan"}), {"--delay"});
   expectRefused(runCli({"emg", "arm2", "demo", out, "--out", out, "--delay", "1e300"}),
                 {"--delay"});
+  // a negative Ipopt tolerance or iteration limit is refused, not taken as the default
+  for (const char* opt : {"--tolerance", "--max-iterations"})
+    expectRefused(runCli({"optimal-control", "arm2", "demo", "--out", out, opt, "-1"}), {opt});
   // usage errors are exit 1, whatever CLI11's own code for them
   expectRefused(runCli({"solve", "arm2", "demo", "--out", out, "--threads", "many"}),
                 {"--threads"});
@@ -290,31 +317,59 @@ TEST(Reliability, AFailedWriteExitsOneNamingTheFileAndLeavesNoTruncatedFile) {
   EXPECT_FALSE(fs::exists(idOut + "/torques.sto") && fs::file_size(idOut + "/torques.sto") == 0);
 }
 
+/** True once the process catches SIGINT and SIGTERM (/proc/PID/status SigCgt): it is inside an
+ * InterruptScope, so a signal now is the command's to handle. */
+bool catchesInterrupts(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("SigCgt:", 0) == 0) {
+      const unsigned long long mask = std::stoull(line.substr(7), nullptr, 16);
+      return (mask >> (SIGINT - 1) & 1) && (mask >> (SIGTERM - 1) & 1);
+    }
+  return false;
+}
+
+/** The size of the first file in dir whose name starts with prefix (a StoStream's temporary). */
+std::uintmax_t sizeOfFileStartingWith(const std::string& dir, const std::string& prefix) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().filename().string().rfind(prefix, 0) == 0) return fs::file_size(e.path(), ec);
+  return 0;
+}
+
+/** Runs sinew with args and sends sig once it catches interrupts and ready() holds (polled every
+ * 50 ms for up to 3 minutes; then sent anyway, and the test's assertions fail). */
+CliRun runAndInterrupt(const std::vector<std::string>& args, int sig,
+                       const std::function<bool()>& ready) {
+  return runCli(args, {}, [&](pid_t pid) {
+    for (int k = 0; k < 3600 && !(catchesInterrupts(pid) && ready()); ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ::kill(pid, sig);
+  });
+}
+
+/** The exit code, the message and summary.json of an interrupted command; the summary. */
+nlohmann::json expectInterrupted(const CliRun& r, int sig, const std::string& out) {
+  EXPECT_EQ(r.signal, 0) << "killed by signal " << r.signal << "\n" << r.log;
+  EXPECT_EQ(r.exitCode, 128 + sig) << r.log;
+  EXPECT_NE(r.log.find("interrupted by signal " + std::to_string(sig)), std::string::npos) << r.log;
+  EXPECT_NE(r.log.find(out), std::string::npos) << r.log;
+  const nlohmann::json s = test::readSummary(out);
+  EXPECT_FALSE(s.is_null()) << "no summary.json in " << out;
+  if (!s.is_null()) EXPECT_EQ(s["interrupted"], true);
+  return s;
+}
+
 /** Sends sig to a `sinew solve` of a long trial once it has written rows. */
-void expectInterruptedCleanly(int sig, int expectedExit) {
+void expectInterruptedCleanly(int sig) {
   const std::string trial = arm2Trial("interrupt_" + std::to_string(sig), 60);
   const std::string out = test::freshDir("interrupt_" + std::to_string(sig));
-  const CliRun r =
-      runCli({"solve", "arm2_6m", trial, "--out", out, "--solver", "ipopt", "--no-progress"}, {},
-             [&](pid_t pid) {
-               // wait until the solve has started (the temporary of activations.sto has rows)
-               for (int k = 0; k < 1800; ++k) {
-                 std::this_thread::sleep_for(std::chrono::milliseconds(100));
-                 std::error_code ec;
-                 for (const auto& e : fs::directory_iterator(out, ec))
-                   if (e.path().filename().string().rfind(".activations.sto.tmp-", 0) == 0 &&
-                       fs::file_size(e.path(), ec) > 4000) {
-                     ::kill(pid, sig);
-                     return;
-                   }
-               }
-               ::kill(pid, sig);
-             });
-  EXPECT_EQ(r.exitCode, expectedExit) << r.log;
-  EXPECT_NE(r.log.find("interrupted by signal"), std::string::npos) << r.log;
-  const nlohmann::json s = test::readSummary(out);
-  ASSERT_FALSE(s.is_null()) << "no summary.json";
-  EXPECT_EQ(s["interrupted"], true);
+  const CliRun r = runAndInterrupt(
+      {"solve", "arm2_6m", trial, "--out", out, "--solver", "ipopt", "--no-progress"}, sig,
+      [&] { return sizeOfFileStartingWith(out, ".activations.sto.tmp-") > 4000; });
+  const nlohmann::json s = expectInterrupted(r, sig, out);
+  ASSERT_FALSE(s.is_null());
   const int frames = s["frames"].get<int>();
   EXPECT_GT(frames, 0);
   EXPECT_LT(frames, s["frames_requested"].get<int>());
@@ -323,8 +378,101 @@ void expectInterruptedCleanly(int sig, int expectedExit) {
     EXPECT_EQ(readSto(out + "/" + file).numSamples(), frames) << file;
 }
 
-TEST(Reliability, SigintEndsASolveCleanly) { expectInterruptedCleanly(SIGINT, 130); }
-TEST(Reliability, SigtermEndsASolveCleanly) { expectInterruptedCleanly(SIGTERM, 143); }
+TEST(Reliability, SigintEndsASolveCleanly) { expectInterruptedCleanly(SIGINT); }
+TEST(Reliability, SigtermEndsASolveCleanly) { expectInterruptedCleanly(SIGTERM); }
+
+TEST(Reliability, SigintEndsAnImpedanceRunCleanly) {
+  const std::string trial = arm2Trial("interrupt_impedance", 60);
+  const std::string out = test::freshDir("interrupt_impedance");
+  const CliRun r = runAndInterrupt(
+      {"impedance", "arm2_6m", trial, "--out", out, "--range", "elbow", "--solver", "ipopt",
+       "--no-progress"},
+      SIGINT, [&] { return sizeOfFileStartingWith(out, ".stiffness.sto.tmp-") > 4000; });
+  const nlohmann::json s = expectInterrupted(r, SIGINT, out);
+  ASSERT_FALSE(s.is_null());
+  const int frames = s["frames"].get<int>();
+  EXPECT_GT(frames, 0);
+  EXPECT_LT(frames, s["frames_requested"].get<int>());
+  for (const char* file : {"activations.sto", "forces.sto", "stiffness.sto"})
+    EXPECT_EQ(readSto(out + "/" + file).numSamples(), frames) << file;
+}
+
+TEST(Reliability, SigtermEndsAnInverseDynamicsRunCleanly) {
+  // a long bare .mot: its rows are written as they are done
+  const std::string mot = test::scratchPath("interrupt_id.mot");
+  writeText(mot, armCoordinates(400000));
+  const std::string out = test::freshDir("interrupt_id");
+  const CliRun r = runAndInterrupt({"id", "arm2_6m", mot, "--out", out}, SIGTERM, [&] {
+    return sizeOfFileStartingWith(out, ".torques.sto.tmp-") > 4000;
+  });
+  const nlohmann::json s = expectInterrupted(r, SIGTERM, out);
+  ASSERT_FALSE(s.is_null());
+  const int frames = s["frames"].get<int>();
+  EXPECT_GT(frames, 0);
+  EXPECT_LT(frames, s["frames_requested"].get<int>());
+  EXPECT_EQ(readSto(out + "/torques.sto").numSamples(), frames);
+}
+
+TEST(Reliability, SigtermEndsAReconstructionCleanly) {
+  // a solution of the long trial, then its replay interrupted part way
+  const std::string trial = arm2Trial("interrupt_reconstruct", 60);
+  const std::string solution = test::freshDir("interrupt_reconstruct_solution");
+  const CliRun solved = runCli({"solve", "arm2_6m", trial, "--out", solution, "--no-progress"});
+  ASSERT_EQ(solved.exitCode, 0) << solved.log;
+  const std::string out = test::freshDir("interrupt_reconstruct");
+  const auto start = std::chrono::steady_clock::now();
+  const CliRun r = runAndInterrupt(
+      {"reconstruct", "arm2_6m", trial, solution, "--out", out, "--kp", "400", "--kd", "40"},
+      SIGTERM, [&] { return std::chrono::steady_clock::now() - start > std::chrono::seconds(1); });
+  const nlohmann::json s = expectInterrupted(r, SIGTERM, out);
+  ASSERT_FALSE(s.is_null());
+  const int reached = s["frames_reached"].get<int>();
+  EXPECT_GT(reached, 0);
+  EXPECT_LT(reached, s["frames"].get<int>());
+  EXPECT_EQ(s["stopped"]["reason"], "interrupted");
+  EXPECT_EQ(readSto(out + "/reconstructed.sto").numSamples(), reached);
+}
+
+TEST(Reliability, SigintEndsACalibrationWithItsBestValues) {
+  const std::string dir = test::freshDir("interrupt_calibrate_inputs");
+  fs::create_directories(dir);
+  const std::string model = dir + "/hinge.yaml";
+  writeText(model, test::kHinge);
+  const test::IsometricEmgTrial emg;
+  const std::string trial = writeTrial(dir + "/trial", emg.trial, *emg.model);
+  const std::string out = test::freshDir("interrupt_calibrate");
+  const auto start = std::chrono::steady_clock::now();
+  const CliRun r = runAndInterrupt(
+      {"calibrate", model, trial, "--out", out, "--emg-weight", "1000", "--max-evaluations",
+       "100000", "--tolerance", "1e-12", "--no-progress"},
+      SIGINT,
+      [&] { return std::chrono::steady_clock::now() - start > std::chrono::milliseconds(1500); });
+  const nlohmann::json s = expectInterrupted(r, SIGINT, out);
+  ASSERT_FALSE(s.is_null());
+  EXPECT_GT(s["evaluations"].get<int>(), 0);
+  EXPECT_EQ(s["frames"], 0);  // the calibrated solve never started
+  std::ifstream in(out + "/calibration.json");
+  const nlohmann::json c = nlohmann::json::parse(in);
+  EXPECT_EQ(c["interrupted"], true);
+  EXPECT_EQ(c["evaluations"], s["evaluations"]);
+  // the best values so far are as good as the start, at least
+  EXPECT_LE(c["objective"]["after"]["total"].get<double>(),
+            c["objective"]["before"]["total"].get<double>());
+}
+
+TEST(Reliability, SigintEndsAnOptimalControlSolveCleanly) {
+  const std::string trial = arm2Trial("interrupt_optimal_control", 4);
+  const std::string out = test::freshDir("interrupt_optimal_control");
+  const CliRun r = runAndInterrupt(
+      {"optimal-control", "arm2_6m", trial, "--out", out, "--tolerance", "1e-12"}, SIGINT, [&] {
+        // its progress lines: Ipopt has started iterating
+        return readText(cliLogFile()).find("iteration    3") != std::string::npos;
+      });
+  const nlohmann::json s = expectInterrupted(r, SIGINT, out);
+  ASSERT_FALSE(s.is_null());
+  EXPECT_GE(s["iterations"].get<int>(), 3);
+  EXPECT_FALSE(fs::exists(out + "/activations.sto"));  // an iterate is no solution
+}
 
 // --- units -----------------------------------------------------------------------------------
 
@@ -493,7 +641,7 @@ TEST(Reliability, CalibrationFileValuesAreBounded) {
   for (const auto& [entry, what] : std::vector<std::pair<std::string, std::string>>{
            {R"("force_scales": {"elbow_flexor": {"value": 1e300}})", "force scale of muscle"},
            {R"("force_scales": {"elbow_flexor": {"value": -1}})", "force scale of muscle"},
-           {R"("force_scales": {}, "x": 0)", ""}}) {
+           {R"("force_scales": {})", ""}}) {
     const std::string file = test::scratchPath("calibration.json");
     const bool bad = !what.empty();
     writeText(file, std::string(R"({"gains": {}, "activation_dynamics": {"tau_act": {"value": )") +
@@ -503,6 +651,103 @@ TEST(Reliability, CalibrationFileValuesAreBounded) {
         runCli({"solve", "arm2_6m", trial, "--out", test::freshDir("cal"), "--calibration", file}),
         {file, bad ? what : "tau_act (s) is 1e+300"});
   }
+}
+
+TEST(Reliability, CalibrationFileKeysAreKnownAndGivenOnce) {
+  const std::string trial = arm2Trial("calibration_keys");
+  const std::string good = R"("gains": {}, "activation_dynamics": {"tau_act": {"value": 0.015},)"
+                           R"( "tau_deact": {"value": 0.06}}, "force_scales": {})";
+  for (const auto& [text, what] : std::vector<std::pair<std::string, std::string>>{
+           {"{" + good + R"(, "force_scale": {}})", "unknown key 'force_scale'"},
+           {R"({"gains": {}, "activation_dynamics": {"tau_act": {"value": 0.015}, "tau_dact": )"
+            R"({"value": 0.06}}, "force_scales": {}})",
+            "unknown key 'tau_dact' in activation_dynamics"},
+           {R"({"gains": {"c0": {"valu": 2}}, "activation_dynamics": {"tau_act": {"value": )"
+            R"(0.015}, "tau_deact": {"value": 0.06}}, "force_scales": {}})",
+            "unknown key 'valu' in gains 'c0'"},
+           {"{" + good + R"(, "gains": {}})", "key 'gains' is given twice"}}) {
+    const std::string file = test::scratchPath("calibration_keys.json");
+    writeText(file, text);
+    expectRefused(
+        runCli({"solve", "arm2_6m", trial, "--out", test::freshDir("calk"), "--calibration", file}),
+        {file, what});
+  }
+}
+
+TEST(Reliability, ImpedanceWritesEachStiffnessColumnOnce) {
+  // a coordinate with a target and a range: one least-effort column (the .sto reader refuses a
+  // label given twice, so reading the file back is the check)
+  const std::string trial = arm2Trial("impedance_columns");
+  const std::string out = test::freshDir("impedance_columns");
+  const CliRun r = runCli({"impedance", "arm2_6m", trial, "--out", out, "--target", "elbow=1.5x",
+                           "--range", "elbow", "--time", "0.2,0.25", "--no-progress"});
+  ASSERT_EQ(r.exitCode, 0) << r.log;
+  const TimeSeries k = readSto(out + "/stiffness.sto");
+  EXPECT_EQ(k.labels, (std::vector<std::string>{"elbow_target", "elbow", "elbow_least_effort",
+                                                "elbow_min", "elbow_max", "internal_force_N"}));
+  for (int i = 0; i < k.numSamples(); ++i) {
+    EXPECT_LE(k.data(i, k.column("elbow_min")), k.data(i, k.column("elbow_least_effort")) + 1e-6);
+    EXPECT_GE(k.data(i, k.column("elbow_max")), k.data(i, k.column("elbow_least_effort")) - 1e-6);
+  }
+  // two targets or two ranges on one entry are refused, naming both
+  expectRefused(runCli({"impedance", "arm2_6m", trial, "--out", out, "--target", "elbow=1.5x",
+                        "--target", "elbow=20"}),
+                {"--target elbow=20", "'elbow' already has a target (--target elbow=1.5x)"});
+  expectRefused(
+      runCli({"impedance", "arm2_6m", trial, "--out", out, "--range", "elbow", "--range", "elbow"}),
+      {"--range elbow", "'elbow' is already ranged"});
+}
+
+TEST(Reliability, DuplicateColumnLabelsAndBodyNamesAreRefusedByName) {
+  // a coordinates file naming elbow twice
+  const std::string trial = arm2Trial("duplicate_label");
+  const std::string mot = fs::path(trial).parent_path().string() + "/coordinates.mot";
+  std::string s = readText(mot);
+  s.replace(s.find("\tshoulder"), 9, "\telbow");
+  writeText(mot, s);
+  expectRefused(runCli({"solve", "arm2_6m", trial, "--out", test::freshDir("dup_label")}),
+                {mot + ":" + std::to_string(lineOf(mot, "time\t")), "'elbow' appears twice"});
+  // an .osim with two bodies of one name: that name, not "unknown frame"
+  const std::string osim =
+      std::string(SINEW_SOURCE_DIR) + "/../shared/data/arm26/opensim-models-tutorial/arm26.osim";
+  if (!fs::exists(osim)) GTEST_SKIP() << "no " << osim;
+  std::string text = readText(osim);
+  const size_t from = text.find("<Body name=\"r_ulna_radius_hand\"");
+  const size_t to = text.find("</Body>", from);
+  ASSERT_NE(from, std::string::npos);
+  ASSERT_NE(to, std::string::npos);
+  const std::string body = text.substr(from, to + 7 - from);
+  text.insert(to + 7, "\n" + body);
+  const std::string twice = test::scratchPath("two_bodies.osim");
+  writeText(twice, text);
+  const CliRun r = runCli({"model", "info", twice});
+  expectRefused(r, {twice + ":", "duplicate body name 'r_ulna_radius_hand'", "first is at line"});
+  EXPECT_EQ(r.log.find("unknown frame"), std::string::npos) << r.log;
+}
+
+TEST(Reliability, ALongTrialIsReadOnlyAsFarAsTimeNeeds) {
+  // 25 minutes at 200 Hz (300,000 rows, about 11 MB): `id --time 0,1` reads a second of it and so
+  // takes about the memory of a short trial; the whole file takes more (what the window saves)
+  const auto model = loadModel("arm2_6m");
+  const std::string longMot = test::scratchPath("long_trial.mot");
+  const std::string shortMot = test::scratchPath("short_trial.mot");
+  writeText(longMot, armCoordinates(300000));
+  writeText(shortMot, armCoordinates(2000));
+  const std::string out = test::freshDir("long_trial_out");
+  const CliRun windowed = runCli({"id", "arm2_6m", longMot, "--time", "0,1", "--out", out});
+  ASSERT_EQ(windowed.exitCode, 0) << windowed.log;
+  EXPECT_EQ(readSto(out + "/torques.sto").numSamples(), 201);
+  const CliRun small = runCli({"id", "arm2_6m", shortMot, "--time", "0,1", "--out", out});
+  ASSERT_EQ(small.exitCode, 0) << small.log;
+  EXPECT_LT(windowed.peakRssKb, small.peakRssKb + 8 * 1024)
+      << windowed.peakRssKb << " kB against " << small.peakRssKb << " kB";
+  // and a bad row past the window is not read, one inside it is named
+  std::string bad = readText(longMot);
+  bad.replace(bad.find("\n1000\t") + 1, 4, "x000");
+  writeText(longMot, bad);
+  EXPECT_EQ(runCli({"id", "arm2_6m", longMot, "--time", "0,1", "--out", out}).exitCode, 0);
+  expectRefused(runCli({"id", "arm2_6m", longMot, "--time", "999,1001", "--out", out}),
+                {longMot + ":", "'x000' is not a number"});
 }
 
 }  // namespace

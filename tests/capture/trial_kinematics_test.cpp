@@ -185,5 +185,48 @@ TEST(TrialKinematics, Arm26MarkersGiveOpenSimsInverseKinematics) {
   }
 }
 
+TEST(TrialKinematics, TheReadWindowGivesTheFramesOfTheWholeFile) {
+  // 20 s of a smooth two-joint motion at 200 Hz; frames in [9, 10] s computed from the rows in
+  // readWindow() (what loadTrial keeps) and from all rows, with sinew's and OpenSim's filters
+  const auto model = loadModel("arm2");
+  Trial whole;
+  whole.name = "window";
+  whole.source = "window test";
+  whole.coordinates.labels = {"shoulder", "elbow"};
+  const int n = 4001;
+  whole.coordinates.time = Eigen::VectorXd::LinSpaced(n, 0.0, 20.0);
+  whole.coordinates.data.resize(n, 2);
+  for (int i = 0; i < n; ++i) {
+    const double t = whole.coordinates.time[i];
+    whole.coordinates.data.row(i) << 0.5 + 0.4 * std::sin(2.1 * t), 1.0 + 0.6 * std::sin(3.7 * t);
+  }
+  for (double lowpass : {6.0, 0.0}) {
+    TrialKinematicsOptions o;
+    o.lowpassHz = lowpass;
+    o.startTime = 9.0;
+    o.endTime = 10.0;
+    const TimeWindow w = o.readWindow();
+    EXPECT_LE(w.start, 8.0);
+    EXPECT_GE(w.end, 11.0);
+    Trial part = whole;
+    part.coordinates = selectTimeRange(whole.coordinates, w.start, w.end);
+    ASSERT_LT(part.coordinates.numSamples(), n / 4);
+    for (bool opensim : {false, true}) {
+      const TrialKinematics a = opensim ? calcOpenSimTrialKinematics(*model, whole, o)
+                                        : calcTrialKinematics(*model, whole, o);
+      const TrialKinematics b = opensim ? calcOpenSimTrialKinematics(*model, part, o)
+                                        : calcTrialKinematics(*model, part, o);
+      ASSERT_EQ(a.numFrames(), 201);
+      ASSERT_EQ(b.numFrames(), 201);
+      EXPECT_EQ(a.time, b.time);
+      const std::string what =
+          (opensim ? "opensim filter " : "sinew filter ") + std::to_string(lowpass) + " Hz";
+      EXPECT_LT((a.q - b.q).cwiseAbs().maxCoeff(), 1e-9) << what;
+      EXPECT_LT((a.u - b.u).cwiseAbs().maxCoeff(), 1e-8) << what;
+      EXPECT_LT((a.udot - b.udot).cwiseAbs().maxCoeff(), 1e-6) << what;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace sinew

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -280,6 +281,100 @@ TEST(Sto, ALastRowRepeatingItsTimeIsDroppedAndNoted) {
   const std::string* note = ts.findHeader(kDroppedRowKey);
   ASSERT_NE(note, nullptr);
   EXPECT_NE(note->find("twice.sto:7"), std::string::npos) << *note;
+}
+
+TEST(Sto, RefusesAColumnLabelGivenTwice) {
+  // a lookup by label would take the first; the label line (line 3) and both fields are named
+  expectContains(errorOf("t\nendheader\ntime\telbow\tshoulder\telbow\n0\t1\t2\t3\n"),
+                 {"test.sto:3", "'elbow' appears twice", "fields 2 and 4"});
+}
+
+/** "time a" rows at t = 0, 0.01, ..., (n-1)/100 s with a = 10 t; `bad` puts a row with a word for
+ * a number at that index (-1: none). */
+std::string windowTable(int n, int bad = -1) {
+  std::ostringstream s;
+  s << "w\nnRows=" << n << "\nendheader\ntime\ta\n";
+  for (int i = 0; i < n; ++i)
+    s << i / 100.0 << "\t" << (i == bad ? "x" : std::to_string(i / 10.0)) << "\n";
+  return s.str();
+}
+
+TEST(Sto, AWindowKeepsItsRowsAndOneEitherSide) {
+  std::istringstream in(windowTable(1000));
+  const TimeSeries ts = parseSto(in, "w.sto", TimeWindow{2.0, 3.0});
+  // 2.00 .. 3.00 s (101 rows) plus 1.99 and 3.01
+  ASSERT_EQ(ts.numSamples(), 103);
+  EXPECT_DOUBLE_EQ(ts.time[0], 1.99);
+  EXPECT_DOUBLE_EQ(ts.time[102], 3.01);
+  EXPECT_DOUBLE_EQ(ts.data(1, 0), 20.0);
+  // a window before the first row keeps the rows from the start; one past the last keeps the last
+  std::istringstream early(windowTable(1000));
+  EXPECT_EQ(parseSto(early, "w.sto", TimeWindow{-5.0, 0.005}).numSamples(), 2);
+  std::istringstream late(windowTable(1000));
+  EXPECT_EQ(parseSto(late, "w.sto", TimeWindow{20.0, 30.0}).numSamples(), 1);
+}
+
+TEST(Sto, AWindowStopsReadingAfterItsEndButChecksTheRowsBefore) {
+  // a bad row after the window is never read (nor is nRows checked: the file was not read whole)
+  std::istringstream after(windowTable(1000, 800));
+  EXPECT_EQ(parseSto(after, "w.sto", TimeWindow{1.0, 2.0}).numSamples(), 103);
+  // one before it is read and named, as without a window
+  std::istringstream before(windowTable(1000, 50));
+  try {
+    parseSto(before, "w.sto", TimeWindow{1.0, 2.0});
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    expectContains(e.what(), {"w.sto:55", "column 'a'", "'x' is not a number"});
+  }
+  // and a time that goes back there is still refused
+  std::istringstream back("b\nendheader\ntime\ta\n0\t1\n0.2\t1\n0.1\t1\n1\t1\n");
+  EXPECT_THROW(parseSto(back, "b.sto", TimeWindow{0.5, 1.0}), InputError);
+}
+
+/** VmHWM or VmRSS of this process in kB (/proc/self/status). */
+long procStatusKb(const std::string& key) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind(key + ":", 0) == 0) return std::stol(line.substr(key.size() + 1));
+  return -1;
+}
+
+/** The growth of the peak resident set (kB) while `read` runs: writing 5 to clear_refs resets the
+ * peak to the current size (Linux >= 4.0); -1 when that is not possible. */
+template <class F>
+long peakGrowthKb(F read) {
+  if (!(std::ofstream("/proc/self/clear_refs") << "5")) return -1;
+  const long before = procStatusKb("VmRSS");
+  read();
+  return procStatusKb("VmHWM") - before;
+}
+
+TEST(Sto, ALargeFileReadThroughAShortWindowTakesLittleMemory) {
+  // 20 s at 2 kHz of 20 columns (about 8 MB of text, 6.4 MB of samples read whole): one second of
+  // it kept; the memory a whole read takes shows that the measure can fail
+  const std::string path = test::scratchPath("large_window.sto");
+  {
+    std::ofstream out(path);
+    out << "large\nversion=1\nnRows=40000\nnColumns=21\nendheader\ntime";
+    for (int j = 0; j < 20; ++j) out << "\tc" << j;
+    out << "\n";
+    for (int i = 0; i < 40000; ++i) {
+      out << i / 2000.0;
+      for (int j = 0; j < 20; ++j) out << "\t" << 0.001 * ((i * 7 + j * 13) % 1000);
+      out << "\n";
+    }
+  }
+  TimeSeries windowed, whole;
+  const long windowKb = peakGrowthKb([&] { windowed = readSto(path, TimeWindow{0.0, 1.0}); });
+  if (windowKb < 0) GTEST_SKIP() << "/proc/self/clear_refs not writable";
+  const long wholeKb = peakGrowthKb([&] { whole = readSto(path); });
+  EXPECT_EQ(windowed.numSamples(), 2002);  // 0 .. 1 s and the row after
+  EXPECT_EQ(whole.numSamples(), 40000);
+  EXPECT_EQ(windowed.data.row(2001), whole.data.row(2001));
+  EXPECT_LT(windowKb, 2 * 1024) << "whole read: " << wholeKb << " kB";
+  EXPECT_GT(wholeKb, 6 * 1024);
+  fs::remove(path);
 }
 
 }  // namespace
