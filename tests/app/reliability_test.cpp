@@ -357,7 +357,9 @@ nlohmann::json expectInterrupted(const CliRun& r, int sig, const std::string& ou
   EXPECT_NE(r.log.find(out), std::string::npos) << r.log;
   const nlohmann::json s = test::readSummary(out);
   EXPECT_FALSE(s.is_null()) << "no summary.json in " << out;
-  if (!s.is_null()) EXPECT_EQ(s["interrupted"], true);
+  if (!s.is_null()) {
+    EXPECT_EQ(s["interrupted"], true);
+  }
   return s;
 }
 
