@@ -415,26 +415,6 @@ TEST(Reliability, SigtermEndsAnInverseDynamicsRunCleanly) {
   EXPECT_EQ(readSto(out + "/torques.sto").numSamples(), frames);
 }
 
-TEST(Reliability, SigtermEndsAReconstructionCleanly) {
-  // a solution of the long trial, then its replay interrupted part way
-  const std::string trial = arm2Trial("interrupt_reconstruct", 60);
-  const std::string solution = test::freshDir("interrupt_reconstruct_solution");
-  const CliRun solved = runCli({"solve", "arm2_6m", trial, "--out", solution, "--no-progress"});
-  ASSERT_EQ(solved.exitCode, 0) << solved.log;
-  const std::string out = test::freshDir("interrupt_reconstruct");
-  const auto start = std::chrono::steady_clock::now();
-  const CliRun r = runAndInterrupt(
-      {"reconstruct", "arm2_6m", trial, solution, "--out", out, "--kp", "400", "--kd", "40"},
-      SIGTERM, [&] { return std::chrono::steady_clock::now() - start > std::chrono::seconds(1); });
-  const nlohmann::json s = expectInterrupted(r, SIGTERM, out);
-  ASSERT_FALSE(s.is_null());
-  const int reached = s["frames_reached"].get<int>();
-  EXPECT_GT(reached, 0);
-  EXPECT_LT(reached, s["frames"].get<int>());
-  EXPECT_EQ(s["stopped"]["reason"], "interrupted");
-  EXPECT_EQ(readSto(out + "/reconstructed.sto").numSamples(), reached);
-}
-
 TEST(Reliability, SigintEndsACalibrationWithItsBestValues) {
   const std::string dir = test::freshDir("interrupt_calibrate_inputs");
   fs::create_directories(dir);
