@@ -181,7 +181,7 @@ std::vector<ImpedanceRunOptions::Target> parseTargets(const Model& model,
       // two targets on one entry would be two constraints on one value and two equal columns
       const auto [first, fresh] = given.emplace(name.entry.label, where);
       if (!fresh)
-        throw InputError(where + ": '" + name.entry.label + "' already has a target (" +
+        throw InputError(where + ": a target for '" + name.entry.label + "' is given twice (" +
                          first->second + ")");
       t.entry = name.entry;
       targets.push_back(std::move(t));
@@ -309,8 +309,7 @@ int runImpedance(const ImpedanceCommandOptions& o) {
       run.range.push_back(parseRange(*model, run.endPoints, text));
       for (size_t k = 0; k + 1 < run.range.size(); ++k)
         if (run.range[k].label == run.range.back().label)
-          throw InputError("--range " + text + ": '" + run.range.back().label +
-                           "' is already ranged");
+          throw InputError("--range " + text + ": '" + run.range.back().label + "' is given twice");
     }
   if (run.targets.empty() && run.range.empty())
     throw InputError("impedance: give at least one --target, --target-file or --range");

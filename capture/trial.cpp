@@ -360,18 +360,9 @@ void checkTimeRange(const Trial& trial, const std::string& where) {
 TimeSeries readCoordinates(const std::string& file, const Model& model,
                            std::vector<std::string>* warnings, const TimeWindow& window) {
   TimeSeries raw = readSto(file, window);
-  const bool bounded = window.start != -std::numeric_limits<double>::infinity() ||
-                       window.end != std::numeric_limits<double>::infinity();
-  if (bounded && raw.numSamples() < 4) {
-    std::ostringstream msg;
-    msg << file << ": " << raw.numSamples() << " rows in or next to [" << window.start << ", "
-        << window.end
-        << "] s (the time range asked for, with its filter margins); at least 4 needed";
-    if (raw.numSamples() > 0)
-      msg << " (the rows there are at " << raw.time[0] << " to " << raw.time[raw.numSamples() - 1]
-          << " s)";
-    throw InputError(msg.str());
-  }
+  // too few rows near the time range: the whole file, so that the time-range check says which
+  // times the file has (a rare, small case: a long file has rows near any range inside it)
+  if (raw.numSamples() < 4) raw = readSto(file);
   return modelCoordinates(std::move(raw), model, file, warnings);
 }
 

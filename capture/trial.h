@@ -120,8 +120,8 @@ std::string writeTrial(const std::string& dir, const Trial& trial, const Model& 
  * IK writes such SIMM headers and its tools read them as degrees), which is added to warnings. */
 TimeSeries modelCoordinates(TimeSeries raw, const Model& model, const std::string& file,
                             std::vector<std::string>* warnings = nullptr);
-/** modelCoordinates of readSto(file, window); InputError naming the file and the window when
- * fewer than 4 rows are in it. */
+/** modelCoordinates of readSto(file, window) (of the whole file when the window holds fewer than
+ * 4 rows, so that the time-range checks name what the file has). */
 TimeSeries readCoordinates(const std::string& file, const Model& model,
                            std::vector<std::string>* warnings, const TimeWindow& window);
 

@@ -674,10 +674,10 @@ TEST(Reliability, ImpedanceWritesEachStiffnessColumnOnce) {
   // two targets or two ranges on one entry are refused, naming both
   expectRefused(runCli({"impedance", "arm2_6m", trial, "--out", out, "--target", "elbow=1.5x",
                         "--target", "elbow=20"}),
-                {"--target elbow=20", "'elbow' already has a target (--target elbow=1.5x)"});
+                {"--target elbow=20", "a target for 'elbow' is given twice (--target elbow=1.5x)"});
   expectRefused(
       runCli({"impedance", "arm2_6m", trial, "--out", out, "--range", "elbow", "--range", "elbow"}),
-      {"--range elbow", "'elbow' is already ranged"});
+      {"--range elbow", "'elbow' is given twice"});
 }
 
 TEST(Reliability, DuplicateColumnLabelsAndBodyNamesAreRefusedByName) {
