@@ -559,13 +559,22 @@ TrialManifest readTrialManifest(const std::string& path) {
   return parseTrialManifest(text.str(), path);
 }
 
-Trial loadTrial(const TrialManifest& manifest, const Model& model, const TimeWindow& window) {
+Trial loadTrial(const TrialManifest& manifest, const Model& model, const TimeWindow& given) {
   Trial t;
   t.name = manifest.name;
   t.description = manifest.description;
   t.source = manifest.file;
-  if (!manifest.coordinates.empty())
-    t.coordinates = readCoordinates(manifest.coordinates, model, &t.warnings, window);
+  TimeWindow window = given;
+  if (!manifest.coordinates.empty()) {
+    TimeSeries raw = readSto(manifest.coordinates, window);
+    // too few rows near the range: every file whole, so that the time-range checks name the
+    // times the files hold (a rare, small case: a long file has rows near any range inside it)
+    if (raw.numSamples() < 4) {
+      window = TimeWindow{};
+      raw = readSto(manifest.coordinates);
+    }
+    t.coordinates = modelCoordinates(std::move(raw), model, manifest.coordinates, &t.warnings);
+  }
   if (!manifest.markers.empty()) t.markers = loadMarkers(manifest.markers, model);
   if (!manifest.accelerometers.empty())
     t.accelerometers =
