@@ -112,17 +112,17 @@ void readForceSet(const std::string& path, OpenSimSetup& s) {
     const std::string kind = e->Name();
     const std::string name = e->Attribute("name") ? e->Attribute("name") : "";
     const std::string what = at(path, e) + ": " + kind + " '" + name + "'";
-    if (kind != "CoordinateActuator" && kind != "PointActuator" && kind != "TorqueActuator") {
-      s.warnings.push_back(what +
-                           " in a force set file is not supported (only CoordinateActuator, "
-                           "PointActuator and TorqueActuator); ignored");
-      continue;
-    }
     // OpenSim 3.x switches a force off with isDisabled, 4.x with appliesForce
     if (childText(e, "isDisabled") == "true" || childText(e, "appliesForce") == "false") {
       s.warnings.push_back(what + " is disabled: not a reserve");
       continue;
     }
+    // OpenSim's tools would apply any other force here, so skipping it would change the answer
+    if (kind != "CoordinateActuator" && kind != "PointActuator" && kind != "TorqueActuator")
+      throw InputError(what +
+                       ": a force set file may hold CoordinateActuator, PointActuator and "
+                       "TorqueActuator (other forces, e.g. a PathActuator, are read from the "
+                       "model); give it <appliesForce>false</appliesForce> to run without it");
     SetupActuator a;
     a.type = kind;
     a.name = name;

@@ -377,6 +377,25 @@ TEST(OpenSimSolve, CoordinatesNothingActsOnAreNamedWithTheirTorque) {
   EXPECT_NE(log.find("CoordinateActuator 'res_s' is disabled: not a reserve"), std::string::npos)
       << log;
   EXPECT_NE(log.find("not matched: s"), std::string::npos) << log;
+  // a force class the setup's files may not hold is refused by name, never dropped; switched
+  // off, it is skipped with the same notice
+  for (const std::string off : {"", "<appliesForce>false</appliesForce>"}) {
+    std::ofstream(d + "/reserves.xml")
+        << "<OpenSimDocument><ForceSet name=\"r\"><objects><PathActuator name=\"pa\">" + off +
+               "<optimal_force>10</optimal_force></PathActuator></objects></ForceSet>"
+               "</OpenSimDocument>\n";
+    const int code =
+        test::runSinew("solve --opensim-setup " + d + "/setup.xml --out " + d + "/setup", &log);
+    if (off.empty()) {
+      EXPECT_EQ(code, 1) << log;
+      EXPECT_NE(log.find("reserves.xml:1: PathActuator 'pa': a force set file may hold"),
+                std::string::npos)
+          << log;
+    } else {
+      EXPECT_EQ(code, 3) << log;  // s is still unmatched
+      EXPECT_NE(log.find("PathActuator 'pa' is disabled"), std::string::npos) << log;
+    }
+  }
 }
 
 TEST(OpenSimSolve, ActuatorOnADependentCoordinateDrivesItsIndependentThroughTheCoupling) {
