@@ -9,12 +9,11 @@
 #include "model/osim_reader.h"
 #include "model/workspace.h"
 
+#include "tests/support/osim_edits.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
-#include <regex>
-#include <sstream>
 
 namespace sinew {
 namespace {
@@ -88,12 +87,6 @@ TEST(CoordinateForce, DerivativesMatchCentralDifferences) {
   }
 }
 
-bool anyWarning(const ModelDescription& d, const std::string& pattern) {
-  for (const std::string& w : d.warnings)
-    if (std::regex_search(w, std::regex(pattern))) return true;
-  return false;
-}
-
 TEST(CoordinateForce, ImportedInDegreesForRotationsAndSiForTranslations) {
   const ModelDescription d = readOsim(kFile);
   ASSERT_EQ(d.coordinateForces.size(), 3u);
@@ -115,8 +108,8 @@ TEST(CoordinateForce, ImportedInDegreesForRotationsAndSiForTranslations) {
   EXPECT_DOUBLE_EQ(slide.upperLimit, 0.3);
   EXPECT_DOUBLE_EQ(slide.upperStiffness, 500.0);
   EXPECT_DOUBLE_EQ(slide.damping, 20.0);
-  EXPECT_FALSE(anyWarning(d, "(SpringGeneralizedForce|CoordinateLimitForce) '"));
-  EXPECT_TRUE(anyWarning(
+  EXPECT_FALSE(test::anyWarning(d, "(SpringGeneralizedForce|CoordinateLimitForce) '"));
+  EXPECT_TRUE(test::anyWarning(
       d, R"(coordinate_forces\.osim:\d+: PointToPointSpring 'p2p' is disabled: not imported)"));
 }
 
@@ -151,24 +144,8 @@ TEST(CoordinateForce, InverseDynamicsCarriesTheirForceAndForwardDynamicsInvertsI
   EXPECT_NEAR((back - udot).norm(), 0.0, 1e-9);
 }
 
-std::string fileText() {
-  std::ifstream in(kFile);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 void expectError(const std::string& from, const std::string& to, const std::string& pattern) {
-  std::string xml = fileText();
-  const auto pos = xml.find(from);
-  ASSERT_NE(pos, std::string::npos) << from;
-  xml.replace(pos, from.size(), to);
-  try {
-    Model model(parseOsim(xml, "bad.osim"));
-    ADD_FAILURE() << "no error, expected " << pattern;
-  } catch (const InputError& e) {
-    EXPECT_TRUE(std::regex_search(e.what(), std::regex(pattern))) << e.what();
-  }
+  test::expectOsimError(test::edited(test::fileText(kFile), from, to), pattern);
 }
 
 TEST(CoordinateForce, MalformedElementsAreRefusedWithFileLineAndName) {

@@ -11,46 +11,21 @@
 #include "model/moment_arms.h"
 #include "model/workspace.h"
 
+#include "tests/support/osim_edits.h"
+
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
-#include <fstream>
 #include <limits>
 #include <regex>
-#include <sstream>
 
 namespace sinew {
 namespace {
 
 const std::string kDir = std::string(SINEW_SOURCE_DIR) + "/tests/data/osim/";
 
-std::string fileText(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool anyWarning(const ModelDescription& d, const std::string& pattern) {
-  for (const std::string& w : d.warnings)
-    if (std::regex_search(w, std::regex(pattern))) return true;
-  return false;
-}
-
-void expectError(const std::string& xml, const std::string& pattern) {
-  try {
-    Model model(parseOsim(xml, "bad.osim"));
-    ADD_FAILURE() << "no error, expected " << pattern;
-  } catch (const InputError& e) {
-    EXPECT_TRUE(std::regex_search(e.what(), std::regex(pattern))) << e.what();
-  }
-}
-
 std::string mutate(const std::string& from, const std::string& to) {
-  std::string s = fileText(kDir + "joints_v4.osim");
-  const auto pos = s.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  return s.replace(pos, from.size(), to);
+  return test::edited(test::fileText(kDir + "joints_v4.osim"), from, to);
 }
 
 TEST(OsimFunctions, ClosedFormsAndDerivatives) {
@@ -104,14 +79,14 @@ TEST(OsimReader, ReadsEveryElementOfTheV4File) {
   EXPECT_DOUBLE_EQ(model.actuators()[0].optimalForce, 50);
   ASSERT_EQ(model.markers().size(), 2u);
   // unsupported elements are named
-  EXPECT_TRUE(anyWarning(d, "BallJoint 'toe' imported as a gimbal"));
+  EXPECT_TRUE(test::anyWarning(d, "BallJoint 'toe' imported as a gimbal"));
   ASSERT_EQ(model.coordinateForces().size(), 1u);  // SpringGeneralizedForce 'spring'
   EXPECT_EQ(model.coordinateForces()[0].coordinate, model.coordinateIndex("knee_angle"));
-  EXPECT_FALSE(anyWarning(d, "SpringGeneralizedForce '"));
-  EXPECT_TRUE(anyWarning(d, "PointToPointSpring 'p2p' is disabled: not imported"));
-  EXPECT_TRUE(anyWarning(d, "JointInternalPowerProbe 'p' not imported"));
-  EXPECT_TRUE(anyWarning(d, "WrapTorus 'donut' not imported"));
-  EXPECT_TRUE(anyWarning(d, R"(joints_v4\.osim:\d+: .*'vas'|ground_frame)"));
+  EXPECT_FALSE(test::anyWarning(d, "SpringGeneralizedForce '"));
+  EXPECT_TRUE(test::anyWarning(d, "PointToPointSpring 'p2p' is disabled: not imported"));
+  EXPECT_TRUE(test::anyWarning(d, "JointInternalPowerProbe 'p' not imported"));
+  EXPECT_TRUE(test::anyWarning(d, "WrapTorus 'donut' not imported"));
+  EXPECT_TRUE(test::anyWarning(d, R"(joints_v4\.osim:\d+: .*'vas'|ground_frame)"));
   // marker m2 sits on the offset frame: 0.1 along the frame's x, rotated 0.1 rad about z
   const Marker& m2 = model.markers()[1];
   EXPECT_NEAR(m2.position.x(), 0.1 * std::cos(0.1), 1e-12);
@@ -165,7 +140,7 @@ TEST(OsimReader, ConditionalMovingAndWrappedPathsMatchFiniteDifferences) {
 TEST(OsimReader, MovingPointsOf2xFilesAndWithoutAFunctionAreWhereOpenSimPutsThem) {
   // gait2354_simbody.osim (doc v20303) names the moving points' functions XAttachment ...: the
   // same point read either way has the same muscle lengths at every knee angle
-  std::string legacy = fileText(kDir + "joints_v4.osim");
+  std::string legacy = test::fileText(kDir + "joints_v4.osim");
   for (const char* axis : {"x", "y", "z"}) {
     const std::string from = std::string(axis) + "_location>",
                       to = std::string(1, static_cast<char>(std::toupper(axis[0]))) + "Attachment>";
@@ -265,7 +240,7 @@ TEST(OsimReader, CoordinateCouplerConstraintsBecomeCouplings) {
              "<PointConstraint name=\"off\"><isEnforced>false</isEnforced></PointConstraint>"
              "</objects></ConstraintSet><ProbeSet>"),
       "coupled.osim");
-  EXPECT_TRUE(anyWarning(d, R"(coupled\.osim:\d+: PointConstraint 'off' is disabled)"));
+  EXPECT_TRUE(test::anyWarning(d, R"(coupled\.osim:\d+: PointConstraint 'off' is disabled)"));
   const Model model(d);
   ASSERT_EQ(model.couplings().size(), 1u);
   const CoordinateCoupling& c = model.couplings()[0];
@@ -308,7 +283,8 @@ TEST(OsimReader, PointMassesAndThinRodsBuildWithTheirInertiaRaised) {
            "</objects></JointSet></Model></OpenSimDocument>";
   };
   const ModelDescription point = parseOsim(pendulum("0 0 0 0 0 0"), "p.osim");
-  EXPECT_TRUE(anyWarning(point, R"(p\.osim:1: body 'rod': inertia \[0 0 0 0 0 0\] is singular)"));
+  EXPECT_TRUE(
+      test::anyWarning(point, R"(p\.osim:1: body 'rod': inertia \[0 0 0 0 0 0\] is singular)"));
   EXPECT_NEAR((point.segments[0].inertia - 1e-9 * Eigen::Matrix3d::Identity()).norm(), 0, 1e-24);
   // static torque of the 2 kg point 0.5 m below the pin at 30°: m g l sin(30°), the raised
   // inertia changing nothing at rest
@@ -319,7 +295,7 @@ TEST(OsimReader, PointMassesAndThinRodsBuildWithTheirInertiaRaised) {
   EXPECT_NEAR(std::abs(tau[0]), 2 * 9.80665 * 0.5 * 0.5, 1e-12);
   // the thin rod: its two zero moments share the deficit Izz − Ixx − Iyy
   const ModelDescription rod = parseOsim(pendulum("0 0 0.0009 0 0 0"), "p.osim");
-  EXPECT_TRUE(anyWarning(rod, R"(raised by at most 0\.00045 kg)"));
+  EXPECT_TRUE(test::anyWarning(rod, R"(raised by at most 0\.00045 kg)"));
   EXPECT_NEAR((rod.segments[0].inertia -
                Eigen::Vector3d(0.00045, 0.00045, 0.0009).asDiagonal().toDenseMatrix())
                   .norm(),
@@ -327,10 +303,11 @@ TEST(OsimReader, PointMassesAndThinRodsBuildWithTheirInertiaRaised) {
   EXPECT_NO_THROW(Model{rod});
   // a physical inertia is kept as it is, without a warning; a negative moment is still refused
   const ModelDescription fine = parseOsim(pendulum("0.01 0.02 0.025 0 0 0"), "p.osim");
-  EXPECT_FALSE(anyWarning(fine, "inertia"));
+  EXPECT_FALSE(test::anyWarning(fine, "inertia"));
   EXPECT_EQ(fine.segments[0].inertia,
             Eigen::Vector3d(0.01, 0.02, 0.025).asDiagonal().toDenseMatrix());
-  expectError(pendulum("0.01 -0.02 0.025 0 0 0"), R"(segment 'rod': inertia is not positive)");
+  test::expectOsimError(pendulum("0.01 -0.02 0.025 0 0 0"),
+                        R"(segment 'rod': inertia is not positive)");
 }
 
 TEST(OsimReader, NamesTheOpenSim30ForceVelocityInverseCurveItDoesNotRead) {
@@ -340,9 +317,9 @@ TEST(OsimReader, NamesTheOpenSim30ForceVelocityInverseCurveItDoesNotRead) {
       "<concentric_curviness>0.5</concentric_curviness></ForceVelocityInverseCurve>";
   const ModelDescription d =
       parseOsim(mutate("<Millard2012EquilibriumMuscle name=\"vas\">", inverse), "tug.osim");
-  EXPECT_TRUE(anyWarning(d, R"(tug\.osim:\d+: Millard2012EquilibriumMuscle 'vas': )"
-                            R"(<ForceVelocityInverseCurve> not read)"));
-  EXPECT_FALSE(anyWarning(readOsim(kDir + "joints_v4.osim"), "ForceVelocityInverseCurve"));
+  EXPECT_TRUE(test::anyWarning(d, R"(tug\.osim:\d+: Millard2012EquilibriumMuscle 'vas': )"
+                                  R"(<ForceVelocityInverseCurve> not read)"));
+  EXPECT_FALSE(test::anyWarning(readOsim(kDir + "joints_v4.osim"), "ForceVelocityInverseCurve"));
 }
 
 TEST(OsimReader, MalformedXmlNamesFileAndLine) {
@@ -356,43 +333,49 @@ TEST(OsimReader, MalformedXmlNamesFileAndLine) {
 }
 
 TEST(OsimReader, RefusesWhatWouldMakeTheModelWrong) {
-  expectError(mutate("<ProbeSet>",
-                     "<ConstraintSet><objects><WeldConstraint "
-                     "name=\"weld\"/></objects></ConstraintSet><ProbeSet>"),
-              R"(bad\.osim:\d+: WeldConstraint 'weld': this constraint type is not supported)");
-  expectError(mutate("<ProbeSet>",
-                     "<ConstraintSet><objects><CoordinateCouplerConstraint name=\"cc\">"
-                     "<independent_coordinate_names>knee_angle rz"
-                     "</independent_coordinate_names></CoordinateCouplerConstraint>"
-                     "</objects></ConstraintSet><ProbeSet>"),
-              R"(bad\.osim:\d+: CoordinateCouplerConstraint 'cc': 2 independent coordinates)");
+  test::expectOsimError(
+      mutate("<ProbeSet>",
+             "<ConstraintSet><objects><WeldConstraint "
+             "name=\"weld\"/></objects></ConstraintSet><ProbeSet>"),
+      R"(bad\.osim:\d+: WeldConstraint 'weld': this constraint type is not supported)");
+  test::expectOsimError(
+      mutate("<ProbeSet>",
+             "<ConstraintSet><objects><CoordinateCouplerConstraint name=\"cc\">"
+             "<independent_coordinate_names>knee_angle rz"
+             "</independent_coordinate_names></CoordinateCouplerConstraint>"
+             "</objects></ConstraintSet><ProbeSet>"),
+      R"(bad\.osim:\d+: CoordinateCouplerConstraint 'cc': 2 independent coordinates)");
   std::string ellipsoid =
       mutate("<UniversalJoint name=\"ankle\">", "<EllipsoidJoint name=\"ankle\">");
   ellipsoid.replace(ellipsoid.find("</UniversalJoint>"), 17, "</EllipsoidJoint>");
-  expectError(ellipsoid, R"(bad\.osim:\d+: unsupported joint type <EllipsoidJoint> \('ankle'\))");
-  expectError(mutate("<wrap_object>ball</wrap_object>", "<wrap_object>donut</wrap_object>"),
-              R"(muscle 'wrapper'|Thelen2003Muscle 'wrapper' wraps over WrapTorus 'donut')");
-  expectError(mutate("<LinearFunction name=\"function\"><coefficients>1 0</coefficients>"
-                     "</LinearFunction>",
-                     "<GCVSpline name=\"function\"><x>0 1</x><y>0 1</y></GCVSpline>"),
-              R"(bad\.osim:\d+: joint 'knee' rotation1: unsupported function type <GCVSpline>)");
-  expectError(mutate("<coordinates>knee_angle</coordinates><axis>1 0 0</axis>",
-                     "<coordinates>knee_angle rz</coordinates><axis>1 0 0</axis>"),
-              R"(joint 'knee' translation1 depends on 2 coordinates)");
-  expectError(mutate("<socket_parent_frame>/bodyset/b</socket_parent_frame>\n        "
-                     "<socket_child_frame>/bodyset/c</socket_child_frame>",
-                     "<socket_parent_frame>/bodyset/nowhere</socket_parent_frame>\n        "
-                     "<socket_child_frame>/bodyset/c</socket_child_frame>"),
-              R"(bad\.osim:\d+: unknown frame '/bodyset/nowhere')");
+  test::expectOsimError(ellipsoid,
+                        R"(bad\.osim:\d+: unsupported joint type <EllipsoidJoint> \('ankle'\))");
+  test::expectOsimError(
+      mutate("<wrap_object>ball</wrap_object>", "<wrap_object>donut</wrap_object>"),
+      R"(muscle 'wrapper'|Thelen2003Muscle 'wrapper' wraps over WrapTorus 'donut')");
+  test::expectOsimError(
+      mutate("<LinearFunction name=\"function\"><coefficients>1 0</coefficients>"
+             "</LinearFunction>",
+             "<GCVSpline name=\"function\"><x>0 1</x><y>0 1</y></GCVSpline>"),
+      R"(bad\.osim:\d+: joint 'knee' rotation1: unsupported function type <GCVSpline>)");
+  test::expectOsimError(mutate("<coordinates>knee_angle</coordinates><axis>1 0 0</axis>",
+                               "<coordinates>knee_angle rz</coordinates><axis>1 0 0</axis>"),
+                        R"(joint 'knee' translation1 depends on 2 coordinates)");
+  test::expectOsimError(
+      mutate("<socket_parent_frame>/bodyset/b</socket_parent_frame>\n        "
+             "<socket_child_frame>/bodyset/c</socket_child_frame>",
+             "<socket_parent_frame>/bodyset/nowhere</socket_parent_frame>\n        "
+             "<socket_child_frame>/bodyset/c</socket_child_frame>"),
+      R"(bad\.osim:\d+: unknown frame '/bodyset/nowhere')");
   std::string functionPath =
       mutate("<GeometryPath><PathPointSet>",
              "<FunctionBasedPath name=\"path\"/><GeometryPath><PathPointSet>");
   functionPath.replace(functionPath.find("<GeometryPath>"), 14, "<Unused>");
   functionPath.replace(functionPath.find("</GeometryPath>"), 15, "</Unused>");
-  expectError(functionPath,
-              R"(bad\.osim:\d+: Millard2012EquilibriumMuscle 'vas': a FunctionBasedPath)");
-  expectError(mutate("<max_isometric_force>500</max_isometric_force>", ""),
-              R"(Thelen2003Muscle 'wrapper': missing <max_isometric_force>)");
+  test::expectOsimError(
+      functionPath, R"(bad\.osim:\d+: Millard2012EquilibriumMuscle 'vas': a FunctionBasedPath)");
+  test::expectOsimError(mutate("<max_isometric_force>500</max_isometric_force>", ""),
+                        R"(Thelen2003Muscle 'wrapper': missing <max_isometric_force>)");
 }
 
 // Nothing the importer skips goes unnamed: stray elements are warned about, a transform axis it
@@ -416,28 +399,32 @@ TEST(OsimReader, SkippedElementsAreNamedAndWrapRangesReadEndByEnd) {
     return x.replace(x.find(all), all.size(), "<range>" + range + "</range>");
   };
   const ModelDescription d = parseOsim(withRange("2 -1"), "stray.osim");
-  EXPECT_TRUE(anyWarning(d, R"(stray\.osim:\d+: SimbodyEngine 'engine' not imported)"));
-  EXPECT_TRUE(anyWarning(
+  EXPECT_TRUE(test::anyWarning(d, R"(stray\.osim:\d+: SimbodyEngine 'engine' not imported)"));
+  EXPECT_TRUE(test::anyWarning(
       d, R"(stray\.osim:\d+: joint 'ankle': Marker 'stray' among its coordinates not imported)"));
   ASSERT_EQ(d.muscles.wraps.size(), 1u);
   EXPECT_EQ(d.muscles.wraps[0].first, 1);  // from the second point to the last
   EXPECT_EQ(d.muscles.wraps[0].last, -1);
   const ModelDescription none = parseOsim(withRange("3 0"), "none.osim");
   EXPECT_TRUE(none.muscles.wraps.empty());
-  EXPECT_TRUE(anyWarning(none, R"(none\.osim:\d+: Thelen2003Muscle 'wrapper': wrap range 3 0 )"
+  EXPECT_TRUE(test::anyWarning(none,
+                               R"(none\.osim:\d+: Thelen2003Muscle 'wrapper': wrap range 3 0 )"
                                R"(spans no path segment, so wrap object 'ball' is not used)"));
-  expectError(withRange("1 4"), R"(bad\.osim:\d+: Thelen2003Muscle 'wrapper': wrap range 1 4 )"
-                                R"(beyond the path's 3 points)");
+  test::expectOsimError(withRange("1 4"),
+                        R"(bad\.osim:\d+: Thelen2003Muscle 'wrapper': wrap range 1 4 )"
+                        R"(beyond the path's 3 points)");
   // a 3.x Schutte1993Muscle is imported with the parameters it shares, not dropped
   std::string schutte =
       mutate("<Thelen2003Muscle name=\"wrapper\">", "<Schutte1993Muscle name=\"wrapper\">");
   schutte.replace(schutte.find("</Thelen2003Muscle>"), 19, "</Schutte1993Muscle>");
   const ModelDescription old = parseOsim(schutte, "schutte.osim");
   EXPECT_EQ(old.muscles.names, (std::vector<std::string>{"vas", "wrapper"}));
-  EXPECT_TRUE(anyWarning(old, R"(schutte\.osim:\d+: Schutte1993Muscle 'wrapper' imported with the )"
-                              R"(parameters it shares)"));
-  expectError(mutate("<TransformAxis name=\"rotation3\">", "<TransformAxis name=\"rotation4\">"),
-              R"(bad\.osim:\d+: CustomJoint 'knee': TransformAxis 'rotation4' is not one of)");
+  EXPECT_TRUE(
+      test::anyWarning(old, R"(schutte\.osim:\d+: Schutte1993Muscle 'wrapper' imported with the )"
+                            R"(parameters it shares)"));
+  test::expectOsimError(
+      mutate("<TransformAxis name=\"rotation3\">", "<TransformAxis name=\"rotation4\">"),
+      R"(bad\.osim:\d+: CustomJoint 'knee': TransformAxis 'rotation4' is not one of)");
 }
 
 // ---- <defaults> (OpenSim 3.x): an object takes every property it omits from its type's default
@@ -649,16 +636,19 @@ TEST(OsimReader, V3PropertiesInNeitherPlaceTakeTheBuiltInDefaultOrAreRefused) {
     return v3Model(q);
   };
   const std::string neither = R"(: missing <(\w+)> \(neither in the (\w+) nor in its <defaults>\))";
-  expectError(without(&V3Parts::body, "mass"), R"(bad\.osim:\d+: body 'upper')" + neither);
+  test::expectOsimError(without(&V3Parts::body, "mass"),
+                        R"(bad\.osim:\d+: body 'upper')" + neither);
   V3Parts noInertia = p;
   noInertia.body = "<mass>1</mass>";
   const ModelDescription pointMass = parseOsim(v3Model(noInertia), "point.osim");
-  EXPECT_TRUE(anyWarning(pointMass, R"(point\.osim:\d+: body 'upper': inertia \[0 0 0 0 0 0\])"));
+  EXPECT_TRUE(
+      test::anyWarning(pointMass, R"(point\.osim:\d+: body 'upper': inertia \[0 0 0 0 0 0\])"));
   for (const char* key : {"max_isometric_force", "optimal_fiber_length", "tendon_slack_length"})
-    expectError(without(&V3Parts::muscle, key),
-                std::string(R"(bad\.osim:\d+: Thelen2003Muscle 'm1': missing <)") + key + ">");
-  expectError(without(&V3Parts::wrap, "radius"),
-              R"(bad\.osim:\d+: WrapCylinder 'cyl_upper')" + neither);
+    test::expectOsimError(
+        without(&V3Parts::muscle, key),
+        std::string(R"(bad\.osim:\d+: Thelen2003Muscle 'm1': missing <)") + key + ">");
+  test::expectOsimError(without(&V3Parts::wrap, "radius"),
+                        R"(bad\.osim:\d+: WrapCylinder 'cyl_upper')" + neither);
 }
 
 }  // namespace
@@ -672,7 +662,7 @@ namespace {
 TEST(OsimReader, AFreeJointToGroundIsTheFloatingRoot) {
   const Model planar(readOsim(kDir + "joints_v4.osim"));
   EXPECT_TRUE(planar.rootCoordinates().empty());
-  std::string xml = fileText(kDir + "joints_v4.osim");
+  std::string xml = test::fileText(kDir + "joints_v4.osim");
   const auto begin = xml.find("<PlanarJoint name=\"root\">");
   const std::string endTag = "</PlanarJoint>";
   const auto end = xml.find(endTag) + endTag.size();

@@ -16,12 +16,11 @@
 #include "model/osim_reader.h"
 #include "model/workspace.h"
 
+#include "tests/support/osim_edits.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
-#include <regex>
-#include <sstream>
 
 namespace sinew {
 namespace {
@@ -136,38 +135,18 @@ TEST(PathForces, MovingPointsTakeTheirCoordinateClampedToItsRangeAsOpenSim) {
   }
 }
 
-std::string fileText() {
-  std::ifstream in(kFile);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-bool anyWarning(const ModelDescription& d, const std::string& pattern) {
-  for (const std::string& w : d.warnings)
-    if (std::regex_search(w, std::regex(pattern))) return true;
-  return false;
-}
-
 void expectError(const std::string& from, const std::string& to, const std::string& pattern) {
-  std::string xml = fileText();
-  const auto pos = xml.find(from);
-  ASSERT_NE(pos, std::string::npos) << from;
-  xml.replace(pos, from.size(), to);
-  try {
-    Model model(parseOsim(xml, "bad.osim"));
-    ADD_FAILURE() << "no error, expected " << pattern;
-  } catch (const InputError& e) {
-    EXPECT_TRUE(std::regex_search(e.what(), std::regex(pattern))) << e.what();
-  }
+  test::expectOsimError(test::edited(test::fileText(kFile), from, to), pattern);
 }
 
 TEST(PathForces, ContactIsSkippedSayingSoAndOtherForceClassesAreRefusedByName) {
   const ModelDescription d = readOsim(kFile);
-  EXPECT_TRUE(anyWarning(d, R"(path_forces\.osim:\d+: HuntCrossleyForce 'contact' not applied: )"
-                            R"(a contact force)"));
-  EXPECT_TRUE(anyWarning(d, R"(path_forces\.osim:\d+: PointToPointSpring 'p2p' is disabled)"));
-  EXPECT_FALSE(anyWarning(d, "'(pa|lig|lig_default|spring|mover)'"));
+  EXPECT_TRUE(test::anyWarning(d,
+                               R"(path_forces\.osim:\d+: HuntCrossleyForce 'contact' not applied: )"
+                               R"(a contact force)"));
+  EXPECT_TRUE(
+      test::anyWarning(d, R"(path_forces\.osim:\d+: PointToPointSpring 'p2p' is disabled)"));
+  EXPECT_FALSE(test::anyWarning(d, "'(pa|lig|lig_default|spring|mover)'"));
   expectError("<appliesForce>false</appliesForce>", "",
               R"(bad\.osim:\d+: PointToPointSpring 'p2p': PointToPointSpring is not supported )"
               R"(.*set its <appliesForce> to false)");
