@@ -55,8 +55,11 @@ ExternalLoadsFile parseExternalLoads(const std::string& xml, const std::string& 
     throw InputError(file + ":" + std::to_string(doc.ErrorLineNum()) +
                      ": malformed XML: " + doc.ErrorStr());
   const tinyxml2::XMLElement* root = doc.RootElement();
-  const tinyxml2::XMLElement* set =
-      root && std::string(root->Name()) == "ExternalLoads" ? root : findDeep(root, "ExternalLoads");
+  // a document of text alone parses, with no root element
+  const tinyxml2::XMLElement* set = !root ? nullptr
+                                    : std::string(root->Name()) == "ExternalLoads"
+                                        ? root
+                                        : findDeep(root, "ExternalLoads");
   if (!set) throw InputError(file + ": no <ExternalLoads> element");
   ExternalLoadsFile out;
   out.file = file;

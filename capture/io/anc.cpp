@@ -102,11 +102,14 @@ AnalogData parseAnc(std::istream& in, const std::string& source) {
   if (d.polarity != "Bipolar" && d.polarity != "Unipolar")
     throw InputError(source + ": Polarity must be Bipolar or Unipolar, got '" + d.polarity + "'");
   double value = 0.0;
-  if (headerNumber("BitDepth", value)) d.bitDepth = static_cast<int>(value);
-  if (d.bitDepth < 2 || d.bitDepth > 32)
-    throw InputError(source + ": BitDepth must be 2-32, got " + std::to_string(d.bitDepth));
+  // header numbers are compared as read: an int cast of one beyond int's range is undefined
+  if (headerNumber("BitDepth", value)) {
+    if (!(value >= 2 && value <= 32 && value == std::floor(value)))
+      throw InputError(source + ": BitDepth must be an integer 2-32, got " + formatDouble(value));
+    d.bitDepth = static_cast<int>(value);
+  }
   headerNumber("Duration(Sec.)", d.duration);
-  if (headerNumber("#Channels", value) && static_cast<int>(value) != nc)
+  if (headerNumber("#Channels", value) && value != nc)
     throw InputError(where(nameLine) + "#Channels says " + formatDouble(value) +
                      ", the Name row has " + std::to_string(nc) + " channels");
 

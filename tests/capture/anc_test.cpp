@@ -70,6 +70,18 @@ TEST(Anc, RefusesMalformedFiles) {
       "x.anc:10");
   expectInputError([&] { parse(head + "Rate\t2000\t2000\t\nRange\t10\t-1\t\n"); }, "'B'");
   expectInputError([&] { parse("nothing here\n"); }, "Name");
+  // header numbers beyond int's range (found by the fuzzer: the int cast was undefined)
+  const std::string rows = "Rate\t2000\t2000\t\nRange\t10\t10\t\n0\t1\t2\t\n";
+  auto withHeader = [&](const std::string& from, const std::string& to) {
+    std::string h = head;
+    h.replace(h.find(from), from.size(), to);
+    return h + rows;
+  };
+  expectInputError([&] { parse(withHeader("#Channels:\t2", "#Channels:\t2e22")); },
+                   "#Channels says 2e+22, the Name row has 2 channels");
+  expectInputError([&] { parse(withHeader("BitDepth:\t16", "BitDepth:\t1e30")); },
+                   "BitDepth must be an integer 2-32, got 1e+30");
+  expectInputError([&] { parse(withHeader("BitDepth:\t16", "BitDepth:\t16.5")); }, "16.5");
   expectInputError([&] { readAnc("/no/such.anc"); }, "/no/such.anc");
 }
 

@@ -51,6 +51,8 @@ TEST(ExternalLoads, RefusesWhatItCannotApply) {
   const std::string head = "<OpenSimDocument><ExternalLoads name=\"x\"><objects>";
   expectThrowsWith(head + "</objects></ExternalLoads></OpenSimDocument>", "no <datafile>");
   expectThrowsWith("<ExternalLoads>\n<objects>\n</ExternalLoads>", "/tmp/loads.xml:");
+  // text without any element parses to a document with no root (found by the fuzzer)
+  expectThrowsWith("<!-- only a comment -->\n", "/tmp/loads.xml: no <ExternalLoads> element");
 }
 
 TEST(ExternalLoads, DisabledForcesAreNamedAndNotApplied) {
