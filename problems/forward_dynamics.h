@@ -21,9 +21,9 @@ using ForceLaw = std::function<Eigen::VectorXd(double t, Workspace& ws)>;
 /** External loads at time t (may be empty). */
 using LoadLaw = std::function<std::vector<ExternalLoad>(double t, Workspace& ws)>;
 
-/** Adds the loads' stiffness and damping in coordinates (nu x nu, −∂τ/∂q and −∂τ/∂u) to K and D at
- * the Workspace's state (after calcKinematics), for BDF's Newton iteration: foot-ground contact
- * is as stiff as the feedback. */
+/** Adds the loads' and the force law's stiffness and damping in coordinates (nu x nu, −∂τ/∂q and
+ * −∂τ/∂u) to K and D at the Workspace's state (after calcKinematics), for BDF's Newton iteration:
+ * foot-ground contact is as stiff as the feedback, muscle dampers on light segments stiffer. */
 using LoadTerms =
     std::function<void(double t, Workspace& ws, Eigen::MatrixXd& K, Eigen::MatrixXd& D)>;
 

@@ -21,7 +21,100 @@ std::pair<Eigen::Index, double> locate(const Eigen::VectorXd& time, double t) {
   return {k - 1, (t - time[k - 1]) / (time[k] - time[k - 1])};
 }
 
+bool sameLoads(const std::vector<ExternalLoad>& a, const std::vector<ExternalLoad>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (a[i].segment != b[i].segment || a[i].forceFrame != b[i].forceFrame ||
+        a[i].pointFrame != b[i].pointFrame)
+      return false;
+  return true;
+}
+
+/** The trial's loads between frames: each run of consecutive frames carrying the same loads
+ * (segments and frames) through a SplineTable of their forces, points and torques, so they are C²
+ * like the other inputs (linear interpolation kinked every frame, and BDF's error test failed at
+ * most of them), and across a change of loads the nearer frame. A load in a body frame is
+ * re-expressed at the replayed pose (model/dynamics.cpp). */
+class SampledLoads {
+ public:
+  SampledLoads(const Eigen::VectorXd& time, const std::vector<std::vector<ExternalLoad>>& loads)
+      : m_time(time), m_loads(loads), m_run(loads.size()) {
+    for (size_t first = 0; first < loads.size();) {
+      size_t end = first + 1;
+      while (end < loads.size() && sameLoads(loads[first], loads[end])) ++end;
+      const Eigen::Index frames = static_cast<Eigen::Index>(end - first);
+      Eigen::MatrixXd values(frames, 9 * static_cast<Eigen::Index>(loads[first].size()));
+      for (size_t k = first; k < end; ++k) {
+        m_run[k] = m_tables.size();
+        for (size_t i = 0; i < loads[k].size(); ++i) {
+          const ExternalLoad& l = loads[k][i];
+          values.row(static_cast<Eigen::Index>(k - first)).segment<9>(9 * i) << l.force.transpose(),
+              l.point.transpose(), l.torque.transpose();
+        }
+      }
+      m_tables.emplace_back(time.segment(first, frames), values);
+      first = end;
+    }
+  }
+
+  std::vector<ExternalLoad> operator()(double t) const {
+    const auto [k, w] = locate(m_time, t);
+    const size_t a = static_cast<size_t>(k), b = std::min(a + 1, m_loads.size() - 1);
+    const size_t frame = m_run[a] == m_run[b] || w < 0.5 ? a : b;
+    std::vector<ExternalLoad> out = m_loads[frame];
+    const Eigen::VectorXd v = m_tables[m_run[frame]](t);  // constant past the run's frames
+    for (size_t i = 0; i < out.size(); ++i) {
+      out[i].force = v.segment<3>(9 * i);
+      out[i].point = v.segment<3>(9 * i + 3);
+      out[i].torque = v.segment<3>(9 * i + 6);
+    }
+    return out;
+  }
+
+ private:
+  const Eigen::VectorXd& m_time;
+  const std::vector<std::vector<ExternalLoad>>& m_loads;
+  std::vector<size_t> m_run;          // (nt) each frame's run, an index into m_tables
+  std::vector<SplineTable> m_tables;  // per run: (frames x 9 per load) force, point, torque
+};
+
+/** F = a∘active + passive (nm) at the Workspace's muscle lengths and speeds. */
+Eigen::VectorXd muscleTensions(const Model& model, const Workspace& ws, MuscleModel muscleModel,
+                               const Eigen::VectorXd& a, Eigen::VectorXd& active,
+                               Eigen::VectorXd& passive) {
+  calcMuscleForceCoefficients(model, ws, muscleModel, active, passive);
+  return a.cwiseProduct(active) + passive;
+}
+
 }  // namespace
+
+void addMuscleForceTerms(const Model& model, Workspace& ws, MuscleModel muscleModel,
+                         const Eigen::VectorXd& a, Eigen::MatrixXd& K, Eigen::MatrixXd& D) {
+  const int nm = model.nm();
+  SINEW_ASSERT(a.size() == nm && ws.muscleLength.size() == nm);
+  Eigen::VectorXd active, passive;
+  // (nm) ∂F/∂l and ∂F/∂l̇ by central differences, steps cbrt(eps)·max(1, |x|)
+  auto slope = [&](Eigen::VectorXd& x) {
+    const Eigen::VectorXd x0 = x;
+    const Eigen::VectorXd h = 6e-6 * x0.cwiseAbs().cwiseMax(1.0);
+    x = x0 + h;
+    const Eigen::VectorXd up = muscleTensions(model, ws, muscleModel, a, active, passive);
+    x = x0 - h;
+    const Eigen::VectorXd down = muscleTensions(model, ws, muscleModel, a, active, passive);
+    x = x0;
+    return Eigen::VectorXd((up - down).cwiseQuotient(2.0 * h));
+  };
+  const Eigen::VectorXd dFdl = slope(ws.muscleLength), dFdv = slope(ws.muscleSpeed);
+  const auto& start = model.crossedStart();
+  const auto& crossed = model.crossed();
+  const Eigen::VectorXd& r = ws.momentArmValues;
+  for (int i = 0; i < nm; ++i)
+    for (int x = start[i]; x < start[i + 1]; ++x)
+      for (int y = start[i]; y < start[i + 1]; ++y) {
+        K(crossed[x], crossed[y]) += dFdl[i] * r[x] * r[y];
+        D(crossed[x], crossed[y]) += dFdv[i] * r[x] * r[y];
+      }
+}
 
 void ReconstructionOptions::validate() const {
   if (!(kp >= 0.0) || !(kd >= 0.0)) throw InputError("reconstruction: feedback gains must be >= 0");
@@ -112,11 +205,10 @@ ReconstructionResult reconstruct(const Model& model, const ReconstructionInput& 
     Eigen::VectorXd tau = Eigen::VectorXd::Zero(nq);
     if (nm > 0) {
       calcMuscleKinematics(model, ws);
-      Eigen::VectorXd F = muscleInput(t);
-      if (options.recomputeForces) {
-        calcMuscleForceCoefficients(model, ws, options.muscleModel, active, passive);
-        F = F.cwiseProduct(active) + passive;
-      }
+      const Eigen::VectorXd F =
+          options.recomputeForces
+              ? muscleTensions(model, ws, options.muscleModel, muscleInput(t), active, passive)
+              : muscleInput(t);
       const auto& start = model.crossedStart();
       const auto& crossed = model.crossed();
       for (int i = 0; i < nm; ++i)
@@ -141,7 +233,7 @@ ReconstructionResult reconstruct(const Model& model, const ReconstructionInput& 
   };
   ReconstructionResult out;
   LoadLaw loads;
-  LoadTerms loadTerms;
+  LoadTerms contactTerms;
   if (options.contact) {
     if (in.loads.empty())
       throw InputError(
@@ -154,32 +246,29 @@ ReconstructionResult reconstruct(const Model& model, const ReconstructionInput& 
     loads = [&model, &contact](double, Workspace& ws) {
       return calcGroundContactLoads(model, ws, contact);
     };
-    loadTerms = [&model, &contact](double, Workspace& ws, Eigen::MatrixXd& K, Eigen::MatrixXd& D) {
+    contactTerms = [&model, &contact](double, Workspace& ws, Eigen::MatrixXd& K,
+                                      Eigen::MatrixXd& D) {
       addGroundContactTerms(model, ws, contact, K, D);
     };
   } else if (!in.loads.empty()) {
-    loads = [&](double t, Workspace&) {
-      // linear between frames when both frames carry the same loads, else the nearer frame (a load
-      // in a body frame is re-expressed at the replayed pose, model/dynamics.cpp)
-      const auto [k, w] = locate(in.time, t);
-      const auto& a = in.loads[k];
-      const auto& b = in.loads[std::min(k + 1, nt - 1)];
-      if (a.size() != b.size()) return w < 0.5 ? a : b;
-      std::vector<ExternalLoad> out = a;
-      for (size_t i = 0; i < out.size(); ++i) {
-        if (a[i].segment != b[i].segment || a[i].forceFrame != b[i].forceFrame ||
-            a[i].pointFrame != b[i].pointFrame)
-          return w < 0.5 ? a : b;
-        out[i].force = (1 - w) * a[i].force + w * b[i].force;
-        out[i].point = (1 - w) * a[i].point + w * b[i].point;
-        out[i].torque = (1 - w) * a[i].torque + w * b[i].torque;
-      }
-      return out;
-    };
+    loads = [table = SampledLoads(in.time, in.loads)](double t, Workspace&) { return table(t); };
   }
 
-  out.replay = replay(model, law, in.qRef.row(0).transpose(), in.uRef.row(0).transpose(), in.time,
-                      options.integrator, loads, TrackingGains{options.kp, options.kd}, loadTerms);
+  // BDF's Newton matrix gets what is stiff in the force law besides the feedback (which
+  // ModelDynamics adds): the contact, and the recomputed muscles' springs and dampers
+  LoadTerms newtonTerms;
+  if (contactTerms || (options.recomputeForces && nm > 0)) {
+    newtonTerms = [&](double t, Workspace& ws, Eigen::MatrixXd& K, Eigen::MatrixXd& D) {
+      if (contactTerms) contactTerms(t, ws, K, D);
+      if (options.recomputeForces && nm > 0) {
+        calcMuscleKinematics(model, ws);
+        addMuscleForceTerms(model, ws, options.muscleModel, muscleInput(t), K, D);
+      }
+    };
+  }
+  out.replay =
+      replay(model, law, in.qRef.row(0).transpose(), in.uRef.row(0).transpose(), in.time,
+             options.integrator, loads, TrackingGains{options.kp, options.kd}, newtonTerms);
   if (!out.replay.ok) {
     out.stopReason = out.replay.message;
     out.stopTime = out.replay.stopTime;

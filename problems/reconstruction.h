@@ -57,6 +57,18 @@ struct ReconstructionResult {
   GroundContactFit contactFit;  // when options.contact
 };
 
+/** Adds the muscles' stiffness and damping at activations a (nm) to K and D (nu x nu, −∂τ/∂q and
+ * −∂τ/∂u of τ = R(q)ᵀ F, F = a∘A(l, l̇) + P(l, l̇)): Σ_i (∂F_i/∂l_i) r_i r_iᵀ and
+ * Σ_i (∂F_i/∂l̇_i) r_i r_iᵀ, with r_i muscle i's moment arms. D is exact; K leaves out F ∂r/∂q (the
+ * moment arms' curvature), which is slow next to the dampers on light segments. For BDF's Newton
+ * matrix when forces are recomputed: without the dampers in it the muscles' fast modes (a finger's
+ * r² b / I is thousands per second) cut the step to what the Newton iteration on them tolerates.
+ * The slopes are central differences in each muscle's length and speed (any muscle model; each
+ * muscle's force depends on its own length and speed only, so one pass perturbs all). Reads and
+ * restores ws.muscleLength and ws.muscleSpeed; needs calcMuscleKinematics. */
+void addMuscleForceTerms(const Model& model, Workspace& ws, MuscleModel muscleModel,
+                         const Eigen::VectorXd& a, Eigen::MatrixXd& K, Eigen::MatrixXd& D);
+
 /** The input for replaying a static-optimisation solution of a trial: its frames' forces,
  * activations and reserves (summed per coordinate) against the kinematics and loads it was solved
  * for. InputError naming the frame when the counts or times differ or a frame has no finite
