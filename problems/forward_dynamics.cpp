@@ -6,6 +6,8 @@
 #include "model/coupling.h"
 #include "model/kinematics.h"
 
+#include <Eigen/SparseLU>
+
 #include <algorithm>
 #include <cmath>
 
@@ -44,7 +46,80 @@ bool ModelDynamics::recordNonFinite(double t, const Eigen::Ref<const Eigen::Vect
   return false;
 }
 
-SplineTable::SplineTable(const Eigen::VectorXd& time, const Eigen::MatrixXd& values) {
+namespace {
+
+/** The natural quintic spline's first and second derivatives at the knots (each ns x columns) of
+ * every column of values. Each interval i (width h) is the quintic Hermite interpolant of the
+ * values and first and second derivatives d, e at its ends; d and e follow from S''' and S''''
+ * continuous at the interior knots and zero at both ends. On interval i, with Δ = y_i+1 − y_i,
+ *   h³ S'''(t_i)    = 3 (h² (−3 e_i + e_i+1) − 4 h (3 d_i + 2 d_i+1) + 20 Δ)
+ *   h³ S'''(t_i+1)  = 3 (h² (−e_i + 3 e_i+1) − 4 h (2 d_i + 3 d_i+1) + 20 Δ)
+ *   h⁴ S''''(t_i)   = 12 (h² (3 e_i − 2 e_i+1) + 2 h (8 d_i + 7 d_i+1) − 30 Δ)
+ *   h⁴ S''''(t_i+1) = 12 (h² (−2 e_i + 3 e_i+1) − 2 h (7 d_i + 8 d_i+1) + 30 Δ).
+ * The unknowns, interleaved (d_0, e_0, d_1, ...) so the system is banded and scaled by the mean
+ * interval (h̄ d, h̄² e), and the rows, scaled by h̄³ and h̄⁴, are O(1); one pivoting sparse LU
+ * serves all columns. */
+void solveQuinticKnots(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+                       Eigen::MatrixXd& first, Eigen::MatrixXd& second) {
+  const Eigen::Index n = time.size(), cols = values.cols();
+  const double hbar = (time[n - 1] - time[0]) / static_cast<double>(n - 1);
+  std::vector<Eigen::Triplet<double>> a;
+  a.reserve(static_cast<size_t>(16 * n));
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(2 * n, cols);
+  // adds sign · h̄^k S^(k) at the left or right end of interval i to equation `row`
+  auto add = [&](Eigen::Index row, Eigen::Index i, int k, bool right, double sign) {
+    const double h = time[i + 1] - time[i], r = hbar / h;
+    // coefficients of h̄ d_i, h̄² e_i, h̄ d_i+1, h̄² e_i+1 and Δ
+    double cd0, ce0, cd1, ce1, cy;
+    if (k == 3) {
+      cd0 = right ? -24.0 : -36.0;
+      cd1 = right ? -36.0 : -24.0;
+      ce0 = right ? -3.0 : -9.0;
+      ce1 = right ? 9.0 : 3.0;
+      cy = 60.0;
+    } else {
+      cd0 = right ? -168.0 : 192.0;
+      cd1 = right ? -192.0 : 168.0;
+      ce0 = right ? -24.0 : 36.0;
+      ce1 = right ? 36.0 : -24.0;
+      cy = right ? 360.0 : -360.0;
+    }
+    // S^(k) = cd/h^(k−1) d + ce/h^(k−2) e + cy/h^k Δ, times h̄^k
+    const double rk = k == 3 ? r * r * r : r * r * r * r;
+    a.emplace_back(row, 2 * i, sign * cd0 * rk / r);
+    a.emplace_back(row, 2 * i + 1, sign * ce0 * rk / (r * r));
+    a.emplace_back(row, 2 * i + 2, sign * cd1 * rk / r);
+    a.emplace_back(row, 2 * i + 3, sign * ce1 * rk / (r * r));
+    rhs.row(row) -= (sign * cy * rk) * (values.row(i + 1) - values.row(i));
+  };
+  for (int k : {3, 4}) {
+    const Eigen::Index r = k - 3;
+    add(r, 0, k, false, 1.0);                   // S^(k)(t_0) = 0
+    add(2 * n - 2 + r, n - 2, k, true, 1.0);    // S^(k)(t_n−1) = 0
+    for (Eigen::Index j = 1; j + 1 < n; ++j) {  // continuous at t_j
+      add(2 * j + r, j - 1, k, true, 1.0);
+      add(2 * j + r, j, k, false, -1.0);
+    }
+  }
+  Eigen::SparseMatrix<double> A(2 * n, 2 * n);
+  A.setFromTriplets(a.begin(), a.end());
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+  lu.compute(A);
+  SINEW_ASSERT(lu.info() == Eigen::Success);  // the natural quintic spline exists for any knots
+  const Eigen::MatrixXd x = lu.solve(rhs);
+  first.resize(n, cols);
+  second.resize(n, cols);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    first.row(i) = x.row(2 * i) / hbar;
+    second.row(i) = x.row(2 * i + 1) / (hbar * hbar);
+  }
+}
+
+}  // namespace
+
+SplineTable::SplineTable(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+                         Continuity continuity)
+    : m_continuity(continuity) {
   if (time.size() < 1 || time.size() != values.rows()) {
     throw InputError("sampled signal: " + std::to_string(time.size()) + " times for " +
                      std::to_string(values.rows()) + " samples");
@@ -52,13 +127,19 @@ SplineTable::SplineTable(const Eigen::VectorXd& time, const Eigen::MatrixXd& val
   m_time = time;
   m_values = values.transpose();
   if (time.size() == 1) return;
-  // the natural spline's second derivatives at the knots define each column's spline
-  m_second.resize(values.cols(), time.size());
-  for (Eigen::Index c = 0; c < values.cols(); ++c) {
-    const CubicSpline spline(time, values.col(c));
-    for (Eigen::Index k = 0; k < time.size(); ++k)
-      m_second(c, k) = spline.secondDerivative(time[k]);
+  // the cubic splines check the knots and values (InputError naming the sample) either way
+  const std::vector<CubicSpline> splines = CubicSpline::columns(time, values);
+  if (continuity == Continuity::C4) {
+    Eigen::MatrixXd first, second;
+    solveQuinticKnots(time, values, first, second);
+    m_first = first.transpose();
+    m_second = second.transpose();
+    return;
   }
+  // the natural cubic spline's second derivatives at the knots define each column's spline
+  m_second.resize(values.cols(), time.size());
+  for (Eigen::Index c = 0; c < values.cols(); ++c)
+    m_second.row(c) = splines[static_cast<size_t>(c)].knotSecondDerivatives().transpose();
 }
 
 Eigen::VectorXd SplineTable::operator()(double t) const {
@@ -71,10 +152,20 @@ Eigen::VectorXd SplineTable::operator()(double t) const {
           std::upper_bound(m_time.data(), m_time.data() + ns, tc) - m_time.data(), ns - 1) -
       1;
   const double h = m_time[i + 1] - m_time[i], s = tc - m_time[i];
-  // S(t) = y_i + s (b + s (M_i / 2 + s (M_i+1 − M_i) / 6h)), b = (y_i+1 − y_i) / h − h (2 M_i +
-  // M_i+1) / 6: CubicSpline::value's form, for all columns at once
   const auto y0 = m_values.col(i), y1 = m_values.col(i + 1);
   const auto m0 = m_second.col(i), m1 = m_second.col(i + 1);
+  if (m_continuity == Continuity::C4) {
+    // the quintic Hermite basis at x = s / h, shared by all columns
+    const double x = s / h, w = 1.0 - x, x3 = x * x * x, w3 = w * w * w;
+    const double by0 = w3 * (6.0 * x * x + 3.0 * x + 1.0);
+    const double by1 = x3 * (6.0 * x * x - 15.0 * x + 10.0);
+    const double bd0 = h * x * w3 * (3.0 * x + 1.0), bd1 = h * x3 * w * (3.0 * x - 4.0);
+    const double be0 = 0.5 * h * h * x * x * w3, be1 = 0.5 * h * h * x3 * w * w;
+    return by0 * y0 + by1 * y1 + bd0 * m_first.col(i) + bd1 * m_first.col(i + 1) + be0 * m0 +
+           be1 * m1;
+  }
+  // S(t) = y_i + s (b + s (M_i / 2 + s (M_i+1 − M_i) / 6h)), b = (y_i+1 − y_i) / h − h (2 M_i +
+  // M_i+1) / 6: CubicSpline::value's form, for all columns at once
   const Eigen::ArrayXd b = (y1 - y0).array() / h - h * (2.0 * m0 + m1).array() / 6.0;
   return (y0.array() + s * (b + s * (0.5 * m0.array() + s * (m1 - m0).array() / (6.0 * h))))
       .matrix();

@@ -70,22 +70,30 @@ class ModelDynamics : public MechanicalSystem {
   double m_nonFiniteTime = 0.0;
 };
 
-/** Every column of a sampled signal through a natural cubic spline, constant outside the samples.
- * C² continuity matters here: piecewise-linear forcing would make CVODES cut its step at every
- * sample. time (ns) strictly increasing, values (ns x columns); one sample gives a constant.
- * The columns share their knots, so an evaluation finds the interval once and reads two
- * contiguous rows of values and second derivatives (the replay evaluates hundreds of columns per
- * right-hand side; one CubicSpline per column searched the knots once per column). */
+/** Every column of a sampled signal through a natural spline, constant outside the samples: cubic
+ * (C²) or quintic (C⁴). Continuity matters here: piecewise-linear forcing would make CVODES cut its
+ * step at every sample, and a C² forcing's third derivative still jumps at every sample, which BDF
+ * at orders 3-5 meets in its error test (the replay's accelerations inherit the jumps); the
+ * natural quintic spline (S''' = S'''' = 0 at both ends; de Boor, "A Practical Guide to Splines",
+ * the odd-degree natural splines of ch. XIV) keeps the derivatives continuous to the fourth.
+ * time (ns) strictly increasing, values (ns x columns); one sample gives a constant.
+ * The columns share their knots, so an evaluation finds the interval once and reads contiguous
+ * columns of knot data (the replay evaluates hundreds of columns per right-hand side; one
+ * CubicSpline per column searched the knots once per column). */
 class SplineTable {
  public:
+  enum class Continuity { C2, C4 };
   SplineTable() = default;
-  SplineTable(const Eigen::VectorXd& time, const Eigen::MatrixXd& values);
+  SplineTable(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
+              Continuity continuity = Continuity::C2);
   Eigen::VectorXd operator()(double t) const;
   bool empty() const { return m_values.size() == 0; }
 
  private:
+  Continuity m_continuity = Continuity::C2;
   Eigen::VectorXd m_time;    // (ns) knots
   Eigen::MatrixXd m_values;  // (columns x ns): column k holds the samples at m_time[k]
+  Eigen::MatrixXd m_first;   // (columns x ns) C4 only: the splines' first derivatives at the knots
   Eigen::MatrixXd m_second;  // (columns x ns) the splines' second derivatives at the knots
 };
 

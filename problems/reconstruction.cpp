@@ -31,9 +31,9 @@ bool sameLoads(const std::vector<ExternalLoad>& a, const std::vector<ExternalLoa
 }
 
 /** The trial's loads between frames: each run of consecutive frames carrying the same loads
- * (segments and frames) through a SplineTable of their forces, points and torques, so they are C²
- * like the other inputs (linear interpolation kinked every frame, and BDF's error test failed at
- * most of them), and across a change of loads the nearer frame. A load in a body frame is
+ * (segments and frames) through a C⁴ SplineTable of their forces, points and torques, like the
+ * other inputs (linear interpolation kinked every frame, and BDF's error test failed at most of
+ * them), and across a change of loads the nearer frame. A load in a body frame is
  * re-expressed at the replayed pose (model/dynamics.cpp). */
 class SampledLoads {
  public:
@@ -52,7 +52,7 @@ class SampledLoads {
               l.point.transpose(), l.torque.transpose();
         }
       }
-      m_tables.emplace_back(time.segment(first, frames), values);
+      m_tables.emplace_back(time.segment(first, frames), values, SplineTable::Continuity::C4);
       first = end;
     }
   }
@@ -180,10 +180,12 @@ ReconstructionResult reconstruct(const Model& model, const ReconstructionInput& 
   Eigen::VectorXd feedbackIntegral = Eigen::VectorXd::Zero(nq),
                   totalIntegral = Eigen::VectorXd::Zero(nq);
   double lastT = in.time[0];
-  const SplineTable muscleInput(in.time, options.recomputeForces ? in.activations : in.forces);
+  // C⁴ inputs: with C² ones BDF's error test met their third derivatives' jumps at every sample
+  constexpr SplineTable::Continuity kC4 = SplineTable::Continuity::C4;
+  const SplineTable muscleInput(in.time, options.recomputeForces ? in.activations : in.forces, kC4);
   const SplineTable reserves =
-      in.reserves.size() ? SplineTable(in.time, in.reserves) : SplineTable();
-  const SplineTable qRef(in.time, in.qRef), uRef(in.time, in.uRef);
+      in.reserves.size() ? SplineTable(in.time, in.reserves, kC4) : SplineTable();
+  const SplineTable qRef(in.time, in.qRef, kC4), uRef(in.time, in.uRef, kC4);
   Eigen::VectorXd active, passive;
   // Not the frame pipeline (problems/frame_pipeline.h, base/parallel.h): --forces recomputed
   // evaluates muscles at the integrator's own times on the reconstructed state, which exists only

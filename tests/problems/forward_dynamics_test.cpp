@@ -6,7 +6,10 @@
 // forces are the central differences of the inverse dynamics (gravity off, at rest, so only the
 // forces' −∂τ/∂q and −∂τ/∂q̇ remain; tests/support/gradient_check.h, 1e-5 relative and absolute).
 // SplineTable is each column's natural CubicSpline (to
-// round-off: the same formula, 1e-12 relative), held constant outside the samples.
+// round-off: the same formula, 1e-12 relative), held constant outside the samples. Its C⁴ form
+// (the natural quintic spline) interpolates the samples, reproduces quadratics (which meet its end
+// conditions), has a third derivative continuous at the knots where the cubic's jumps (one-sided
+// differences on rough data, the replay's case), and is more accurate on a smooth signal.
 #include "problems/forward_dynamics.h"
 #include "base/errors.h"
 #include "base/spline.h"
@@ -220,6 +223,57 @@ TEST(SplineTable, IsEachColumnsNaturalSplineAndConstantOutside) {
   EXPECT_TRUE(SplineTable().empty());
   EXPECT_THROW_MESSAGE(SplineTable(time, values.topRows(4)), InputError,
                        "sampled signal: 6 times for 4 samples");
+}
+
+TEST(SplineTable, QuinticIsC4AndInterpolates) {
+  // uneven knots; a rough column (as a frame-by-frame solution is) and a quadratic
+  const int n = 12;
+  Eigen::VectorXd time(n);
+  Eigen::MatrixXd values(n, 2);
+  for (int k = 0; k < n; ++k) {
+    time[k] = 0.05 * k + 0.01 * std::sin(3.0 * k);
+    values.row(k) << (k % 3 == 0 ? 1.0 : -0.5) + std::cos(k),
+        1 + 2 * time[k] - 3 * time[k] * time[k];
+  }
+  const SplineTable quintic(time, values, SplineTable::Continuity::C4), cubic(time, values);
+  for (int k = 0; k < n; ++k)
+    EXPECT_TRUE(quintic(time[k]).isApprox(values.row(k).transpose(), 1e-12)) << "knot " << k;
+  for (double t = time[0]; t <= time[n - 1]; t += 0.0137) {
+    const double quadratic = 1 + 2 * t - 3 * t * t;
+    EXPECT_NEAR(quintic(t)[1], quadratic, 1e-11) << "t " << t;
+  }
+  // one-sided third derivatives at each interior knot, left and right: third differences of step
+  // δ and 2δ extrapolated to δ → 0 (Richardson), since rough data have large fourth derivatives
+  auto third = [](const SplineTable& s, double t, double dir) {
+    auto difference = [&](double d) {
+      return dir *
+             (s(t + 3 * dir * d)[0] - 3 * s(t + 2 * dir * d)[0] + 3 * s(t + dir * d)[0] - s(t)[0]) /
+             (d * d * d);
+    };
+    return 2 * difference(1e-5) - difference(2e-5);
+  };
+  double quinticJump = 0.0, cubicJump = 0.0, scale = 0.0;
+  for (int k = 1; k + 1 < n; ++k) {
+    quinticJump =
+        std::max(quinticJump, std::abs(third(quintic, time[k], 1) - third(quintic, time[k], -1)));
+    cubicJump = std::max(cubicJump, std::abs(third(cubic, time[k], 1) - third(cubic, time[k], -1)));
+    scale = std::max(scale, std::abs(third(quintic, time[k], 1)));
+  }
+  EXPECT_LT(quinticJump, 1e-3 * scale);
+  EXPECT_GT(cubicJump, 0.3 * scale);  // what the C⁴ form removes
+  // a smooth signal on 41 samples, away from the natural ends
+  const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(41, 0.0, 1.0);
+  const Eigen::MatrixXd sine = (2 * M_PI * ts).array().sin().matrix();
+  const SplineTable q5(ts, sine, SplineTable::Continuity::C4), q3(ts, sine);
+  double e5 = 0.0, e3 = 0.0;
+  for (double t = 0.3; t <= 0.7; t += 0.001) {
+    e5 = std::max(e5, std::abs(q5(t)[0] - std::sin(2 * M_PI * t)));
+    e3 = std::max(e3, std::abs(q3(t)[0] - std::sin(2 * M_PI * t)));
+  }
+  EXPECT_LT(e5, 0.1 * e3);
+  EXPECT_LT(e5, 1e-7);
+  EXPECT_THROW_MESSAGE(SplineTable(time, values.topRows(4), SplineTable::Continuity::C4),
+                       InputError, "sampled signal: 12 times for 4 samples");
 }
 
 }  // namespace

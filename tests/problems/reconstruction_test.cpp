@@ -6,7 +6,12 @@
 //   (forces at 200 Hz are interpolated linearly; the arm is damped, so errors stay bounded).
 // - The static-optimisation solution of the wholebody demo: how long it stays on track open loop
 //   with the plates' loads and with foot-ground contact, and how closely with feedback (below);
-//   CVODES' right-hand-side counts with contact (deterministic, so bounded without timing).
+//   CVODES' right-hand-side counts with contact (deterministic, so bounded without timing), and at
+//   the command's tolerances with feedback its steps and error-test failures: C² inputs (loads
+//   linear between frames) failed the error test at most samples, and a Newton matrix without the
+//   muscles' dampers doubled the steps (issue 15 item 3).
+// - The muscles' Newton terms: D is −∂τ/∂u of the recomputed muscle torques, K is −∂τ/∂q with the
+//   moment arms held (central differences, tests/support/gradient_check.h).
 // - Feedback through the reserves tracks a wrong solution and reports its share of the torque.
 // - A coordinate leaving its range, a non-finite force and a CVODES failure stop the run with
 //   time, coordinate and reason and keep what was integrated.
@@ -17,7 +22,10 @@
 #include "capture/trial_kinematics.h"
 #include "model/kinematics.h"
 #include "model/model_yaml.h"
+#include "model/moment_arms.h"
+#include "problems/muscle_force.h"
 #include "problems/static_optimization.h"
+#include "tests/support/gradient_check.h"
 
 #include <gtest/gtest.h>
 
@@ -177,6 +185,66 @@ TEST(Reconstruction, StaticOptimizationSolutionOfTheWholebodyDemo) {
   EXPECT_LT(rate(onFloor), 1.5 * rate(loads));
   EXPECT_LT(rate(fb), 9000.0);
   EXPECT_GT(fb.replay.stats.jacobianEvaluations, 1);
+
+  // `sinew reconstruct --feedback 10000,200 --forces recomputed` at its tolerances (1e-6, 1e-8):
+  // about 3500 steps per trial second and 18 error-test failures over the 80 samples; with C²
+  // inputs and linear loads 7600 and 1.7 per sample, without the muscles' dampers in the Newton
+  // matrix about 5000 steps per trial second even with smooth inputs
+  ReconstructionOptions command;
+  command.recomputeForces = true;
+  command.kp = 10000.0;
+  command.kd = 200.0;
+  const ReconstructionResult cmd = reconstruct(*model, in, command);
+  ASSERT_TRUE(cmd.stopReason.empty()) << cmd.stopReason;
+  EXPECT_LT(cmd.overallRmsErrorDeg, 0.05);
+  const double seconds = cmd.replay.time[cmd.replay.time.size() - 1] - cmd.replay.time[0];
+  EXPECT_LT(static_cast<double>(cmd.replay.stats.steps) / seconds, 4500.0);
+  EXPECT_LT(static_cast<double>(cmd.replay.stats.errorTestFailures),
+            0.5 * static_cast<double>(in.time.size()));
+}
+
+TEST(Reconstruction, MuscleNewtonTermsAreTheMuscleTorquesDerivatives) {
+  const auto model = loadModel("arm2_6m");
+  const int n = model->nq(), nm = model->nm();
+  Workspace ws(*model);
+  const Eigen::VectorXd a = Eigen::VectorXd::LinSpaced(nm, 0.1, 0.6);
+  const Eigen::Vector2d q0(0.5, 1.2), u0(0.8, -1.5);
+  Eigen::VectorXd active, passive;
+  // τ = Σ r F(l, l̇) with the moment arms r at (q0, u0) when `held`, else at (q, u)
+  calcKinematics(*model, ws, q0, u0);
+  calcMuscleKinematics(*model, ws);
+  const Eigen::VectorXd r0 = ws.momentArmValues;
+  auto tau = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& u, bool held) {
+    calcKinematics(*model, ws, q, u);
+    calcMuscleKinematics(*model, ws);
+    calcMuscleForceCoefficients(*model, ws, MuscleModel::Linear, active, passive);
+    const Eigen::VectorXd F = a.cwiseProduct(active) + passive;
+    const Eigen::VectorXd& r = held ? r0 : ws.momentArmValues;
+    Eigen::VectorXd t = Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < nm; ++i)
+      for (int e = model->crossedStart()[i]; e < model->crossedStart()[i + 1]; ++e)
+        t[model->crossed()[e]] += r[e] * F[i];
+    return Eigen::VectorXd(-t);
+  };
+  calcKinematics(*model, ws, q0, u0);
+  calcMuscleKinematics(*model, ws);
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n, n), D = K;
+  addMuscleForceTerms(*model, ws, MuscleModel::Linear, a, K, D);
+  EXPECT_GT(D.norm(), 0.0);
+  const test::GradientTolerance tol{1e-5, 1e-5};
+  const test::GradientCheck du =
+      test::checkGradient([&](const Eigen::VectorXd& v) { return tau(q0, v, false); }, u0, D, tol);
+  EXPECT_TRUE(du.ok()) << "D: " << du;
+  // at rest l̇ = 0 whatever q, so with r held −∂τ/∂q is the springs' Σ k r rᵀ alone
+  Eigen::MatrixXd Kr = Eigen::MatrixXd::Zero(n, n), Dr = Kr;
+  const Eigen::Vector2d rest = Eigen::Vector2d::Zero();
+  calcKinematics(*model, ws, q0, rest);
+  calcMuscleKinematics(*model, ws);
+  addMuscleForceTerms(*model, ws, MuscleModel::Linear, a, Kr, Dr);
+  const test::GradientCheck dq = test::checkGradient(
+      [&](const Eigen::VectorXd& v) { return tau(v, rest, true); }, q0, Kr, tol);
+  EXPECT_TRUE(dq.ok()) << "K: " << dq;
+  EXPECT_GT(Kr.norm(), 0.0) << "no passive spring engaged at this pose: choose another";
 }
 
 TEST(Reconstruction, FeedbackTracksAWrongSolutionAndReportsItsShare) {
