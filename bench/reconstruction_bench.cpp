@@ -10,7 +10,10 @@
 //                    jacobian_evaluations (of M, K, D), newton_iterations, newton_failures and
 //                    error_test_failures.
 //   BM_DemoReplayCommandTolerances   the same with the command's defaults (rtol 1e-6, atol 1e-8),
-//                    feedback 10000,200, the trial's loads: issue 15's replay target
+//                    feedback 10000,200, the trial's loads, over the first 1 s
+//   BM_DemoReplayWholeTrial   that replay over the demo's whole 4.5 s, as `sinew reconstruct
+//                    wholebody demo SOLUTION --feedback 10000,200 --forces recomputed` runs it:
+//                    issue 15 item 3's target, cpu_per_trial_second <= 0.5
 //   BM_Rhs*          one right-hand-side evaluation's parts at a demo frame: realize to Velocity
 //                    (calcKinematics), muscle kinematics, muscle forces from activations,
 //                    forward dynamics (realize Dynamics + articulated-body solve), contact loads,
@@ -29,6 +32,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <limits>
 #include <memory>
 
 namespace sinew {
@@ -41,26 +46,29 @@ struct Setup {
   ReconstructionInput input;
 };
 
+/** The demo's solution up to endTime (the whole trial when infinite). */
+Setup makeSetup(double endTime) {
+  Setup out;
+  out.model = loadModel("wholebody");
+  const Trial trial = makeDemoTrial(*out.model);
+  TrialKinematicsOptions ko;
+  if (std::isfinite(endTime)) ko.endTime = endTime + 1e-9;
+  const TrialKinematics k = calcTrialKinematics(*out.model, trial, ko);
+  const StaticOptimizationTrialResult so =
+      solveStaticOptimization(*out.model, makeFrames(k), StaticOptimizationRunOptions{});
+  out.input = makeReconstructionInput(*out.model, k, so);
+  return out;
+}
+
 const Setup& setup() {
-  static const Setup s = [] {
-    Setup out;
-    out.model = loadModel("wholebody");
-    const Trial trial = makeDemoTrial(*out.model);
-    TrialKinematicsOptions ko;
-    ko.endTime = kReplaySeconds + 1e-9;
-    const TrialKinematics k = calcTrialKinematics(*out.model, trial, ko);
-    const StaticOptimizationTrialResult so =
-        solveStaticOptimization(*out.model, makeFrames(k), StaticOptimizationRunOptions{});
-    out.input = makeReconstructionInput(*out.model, k, so);
-    return out;
-  }();
+  static const Setup s = makeSetup(kReplaySeconds);
   return s;
 }
 
 /** Replays the demo with `options` and reports the cost per trial second and CVODES' statistics,
  * as every replay benchmark does. */
-void runReplay(benchmark::State& state, const ReconstructionOptions& options) {
-  const Setup& s = setup();
+void runReplay(benchmark::State& state, const ReconstructionOptions& options,
+               const Setup& s = setup()) {
   ReconstructionResult r;
   for (auto _ : state) {
     r = reconstruct(*s.model, s.input, options);
@@ -113,6 +121,17 @@ void BM_DemoReplayCommandTolerances(benchmark::State& state) {
   runReplay(state, options);
 }
 BENCHMARK(BM_DemoReplayCommandTolerances)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+/** BM_DemoReplayCommandTolerances over the demo's whole 4.5 s (901 frames), the issue's measure. */
+void BM_DemoReplayWholeTrial(benchmark::State& state) {
+  static const Setup whole = makeSetup(std::numeric_limits<double>::infinity());
+  ReconstructionOptions options;
+  options.recomputeForces = true;
+  options.kp = 10000.0;
+  options.kd = 200.0;
+  runReplay(state, options, whole);
+}
+BENCHMARK(BM_DemoReplayWholeTrial)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 /** A demo frame's state in a Workspace, after calcKinematics. */
 struct Frame {
