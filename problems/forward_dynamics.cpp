@@ -105,7 +105,7 @@ void solveQuinticKnots(const Eigen::VectorXd& time, const Eigen::MatrixXd& value
   A.setFromTriplets(a.begin(), a.end());
   Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
   lu.compute(A);
-  SINEW_ASSERT(lu.info() == Eigen::Success);  // the natural quintic spline exists for any knots
+  SINEW_ASSERT(lu.info() == Eigen::Success);  // unique for 3 or more strictly increasing knots
   const Eigen::MatrixXd x = lu.solve(rhs);
   first.resize(n, cols);
   second.resize(n, cols);
@@ -129,7 +129,10 @@ SplineTable::SplineTable(const Eigen::VectorXd& time, const Eigen::MatrixXd& val
   if (time.size() == 1) return;
   // the cubic splines check the knots and values (InputError naming the sample) either way
   const std::vector<CubicSpline> splines = CubicSpline::columns(time, values);
-  if (continuity == Continuity::C4) {
+  // two samples: every quadratic through them meets the quintic's end conditions, so take the
+  // natural cubic's straight line (the limit of degree-5 natural splines too)
+  if (time.size() == 2) m_continuity = Continuity::C2;
+  if (m_continuity == Continuity::C4) {
     Eigen::MatrixXd first, second;
     solveQuinticKnots(time, values, first, second);
     m_first = first.transpose();

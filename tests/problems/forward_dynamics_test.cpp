@@ -272,6 +272,10 @@ TEST(SplineTable, QuinticIsC4AndInterpolates) {
   }
   EXPECT_LT(e5, 0.1 * e3);
   EXPECT_LT(e5, 1e-7);
+  // two samples: the straight line (a quintic's end conditions leave quadratics free)
+  const SplineTable line(time.head(2), values.topRows(2), SplineTable::Continuity::C4);
+  const double mid = 0.5 * (time[0] + time[1]);
+  EXPECT_TRUE(line(mid).isApprox(0.5 * (values.row(0) + values.row(1)).transpose(), 1e-12));
   EXPECT_THROW_MESSAGE(SplineTable(time, values.topRows(4), SplineTable::Continuity::C4),
                        InputError, "sampled signal: 12 times for 4 samples");
 }
