@@ -188,8 +188,8 @@ TEST(Reconstruction, StaticOptimizationSolutionOfTheWholebodyDemo) {
 
   // `sinew reconstruct --feedback 10000,200 --forces recomputed` at its tolerances (1e-6, 1e-8):
   // about 3500 steps per trial second and 18 error-test failures over the 80 samples; with C²
-  // inputs and linear loads 7600 and 1.7 per sample, without the muscles' dampers in the Newton
-  // matrix about 5000 steps per trial second even with smooth inputs
+  // inputs and linear loads 7600 and 1.7 per sample (first 1 s), without the muscles' springs and
+  // dampers in the Newton matrix 6300 steps per trial second with the same C⁴ inputs
   ReconstructionOptions command;
   command.recomputeForces = true;
   command.kp = 10000.0;
