@@ -17,14 +17,44 @@
 
 namespace sinew {
 
+void checkSplineSamples(const std::string& what, const Eigen::VectorXd& x, const Eigen::MatrixXd& y,
+                        Eigen::Index minKnots) {
+  const Eigen::Index n = x.size();
+  if (n < minKnots)
+    throw InputError(what + ": needs at least " + std::to_string(minKnots) + " knots, got " +
+                     std::to_string(n));
+  if (y.rows() != n) {
+    throw InputError(what + ": " + std::to_string(n) + " knots but " + std::to_string(y.rows()) +
+                     " values");
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < y.cols(); ++j) {
+      if (!std::isfinite(x(i)) || !std::isfinite(y(i, j))) {
+        std::ostringstream msg;
+        msg << what << ": non-finite knot " << i << " (x=" << x(i) << ", y=" << y(i, j) << ")";
+        throw InputError(msg.str());
+      }
+    }
+    if (i > 0 && !(x(i) > x(i - 1))) {
+      std::ostringstream msg;
+      msg.precision(17);
+      msg << what << ": knots not strictly increasing at " << i << " (x=" << x(i - 1) << " then "
+          << x(i) << ")";
+      throw InputError(msg.str());
+    }
+  }
+}
+
 CubicSpline::CubicSpline(Eigen::VectorXd x, Eigen::VectorXd y, SplineEnd end, double slopeStart,
                          double slopeEnd)
     : m_x(std::move(x)), m_y(std::move(y)) {
+  checkSplineSamples("cubic spline", m_x, m_y, 2);
   m_m = solveSecondDerivatives(m_x, m_y, end, slopeStart, slopeEnd);
 }
 
 std::vector<CubicSpline> CubicSpline::columns(const Eigen::VectorXd& x, const Eigen::MatrixXd& y,
                                               SplineEnd end, double slopeStart, double slopeEnd) {
+  checkSplineSamples("cubic spline", x, y, 2);
   const Eigen::MatrixXd m = solveSecondDerivatives(x, y, end, slopeStart, slopeEnd);
   std::vector<CubicSpline> out;
   out.reserve(static_cast<size_t>(y.cols()));
@@ -42,27 +72,7 @@ Eigen::MatrixXd CubicSpline::solveSecondDerivatives(const Eigen::VectorXd& x,
                                                     const Eigen::MatrixXd& y, SplineEnd end,
                                                     double slopeStart, double slopeEnd) {
   const Eigen::Index n = x.size();
-  if (n < 2) throw InputError("cubic spline: needs at least 2 knots, got " + std::to_string(n));
-  if (y.rows() != n) {
-    throw InputError("cubic spline: " + std::to_string(n) + " knots but " +
-                     std::to_string(y.rows()) + " values");
-  }
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (Eigen::Index j = 0; j < y.cols(); ++j) {
-      if (!std::isfinite(x(i)) || !std::isfinite(y(i, j))) {
-        std::ostringstream msg;
-        msg << "cubic spline: non-finite knot " << i << " (x=" << x(i) << ", y=" << y(i, j) << ")";
-        throw InputError(msg.str());
-      }
-    }
-    if (i > 0 && !(x(i) > x(i - 1))) {
-      std::ostringstream msg;
-      msg.precision(17);
-      msg << "cubic spline: knots not strictly increasing at " << i << " (x=" << x(i - 1)
-          << " then " << x(i) << ")";
-      throw InputError(msg.str());
-    }
-  }
+  SINEW_ASSERT(n >= 2 && y.rows() == n);                               // checkSplineSamples
   if (end == SplineEnd::notAKnot && n == 2) end = SplineEnd::natural;  // both give the line
 
   const Eigen::VectorXd h = x.tail(n - 1) - x.head(n - 1);  // (n-1) interval widths

@@ -9,9 +9,17 @@
 
 #include <Eigen/Core>
 
+#include <string>
 #include <vector>
 
 namespace sinew {
+
+/** The input check of every spline through samples (CubicSpline, and problems/forward_dynamics.h's
+ * SplineTable in its cubic, quintic and one-sample forms): throws InputError, naming the knot,
+ * unless x holds at least minKnots finite, strictly increasing knots and y (n x k) one finite row
+ * per knot. `what` starts the message ("cubic spline"). */
+void checkSplineSamples(const std::string& what, const Eigen::VectorXd& x, const Eigen::MatrixXd& y,
+                        Eigen::Index minKnots);
 
 enum class SplineEnd { natural, notAKnot, clamped };
 
@@ -45,11 +53,15 @@ class CubicSpline {
                                           SplineEnd end = SplineEnd::natural,
                                           double slopeStart = 0.0, double slopeEnd = 0.0);
 
+  /** The knots' second derivatives (n x k) of the splines through each column of y, for samples
+   * that passed checkSplineSamples (n >= 2): for a representation of one's own that keeps only
+   * these (SplineTable), without building the splines. */
+  static Eigen::MatrixXd solveSecondDerivatives(const Eigen::VectorXd& x, const Eigen::MatrixXd& y,
+                                                SplineEnd end = SplineEnd::natural,
+                                                double slopeStart = 0.0, double slopeEnd = 0.0);
+
  private:
   CubicSpline() = default;
-  /** Checks x and y and solves for the knots' second derivatives of every column of y: (n x k). */
-  static Eigen::MatrixXd solveSecondDerivatives(const Eigen::VectorXd& x, const Eigen::MatrixXd& y,
-                                                SplineEnd end, double slopeStart, double slopeEnd);
 
   // Index i of the interval [x_i, x_{i+1}] holding x; throws InputError outside the knot range.
   int findInterval(double x) const;

@@ -120,15 +120,10 @@ void solveQuinticKnots(const Eigen::VectorXd& time, const Eigen::MatrixXd& value
 SplineTable::SplineTable(const Eigen::VectorXd& time, const Eigen::MatrixXd& values,
                          Continuity continuity)
     : m_continuity(continuity) {
-  if (time.size() < 1 || time.size() != values.rows()) {
-    throw InputError("sampled signal: " + std::to_string(time.size()) + " times for " +
-                     std::to_string(values.rows()) + " samples");
-  }
+  checkSplineSamples("sampled signal", time, values, 1);
   m_time = time;
   m_values = values.transpose();
   if (time.size() == 1) return;
-  // the cubic splines check the knots and values (InputError naming the sample) either way
-  const std::vector<CubicSpline> splines = CubicSpline::columns(time, values);
   // two samples: every quadratic through them meets the quintic's end conditions, so take the
   // natural cubic's straight line (the limit of degree-5 natural splines too)
   if (time.size() == 2) m_continuity = Continuity::C2;
@@ -140,9 +135,7 @@ SplineTable::SplineTable(const Eigen::VectorXd& time, const Eigen::MatrixXd& val
     return;
   }
   // the natural cubic spline's second derivatives at the knots define each column's spline
-  m_second.resize(values.cols(), time.size());
-  for (Eigen::Index c = 0; c < values.cols(); ++c)
-    m_second.row(c) = splines[static_cast<size_t>(c)].knotSecondDerivatives().transpose();
+  m_second = CubicSpline::solveSecondDerivatives(time, values).transpose();
 }
 
 Eigen::VectorXd SplineTable::operator()(double t) const {

@@ -23,6 +23,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 namespace sinew {
 namespace {
 
@@ -222,7 +224,13 @@ TEST(SplineTable, IsEachColumnsNaturalSplineAndConstantOutside) {
   EXPECT_EQ(single(5.0), values.row(0).transpose());
   EXPECT_TRUE(SplineTable().empty());
   EXPECT_THROW_MESSAGE(SplineTable(time, values.topRows(4)), InputError,
-                       "sampled signal: 6 times for 4 samples");
+                       "sampled signal: 6 knots but 4 values");
+  Eigen::MatrixXd bad = values.topRows(1);
+  bad(0, 2) = std::nan("");
+  EXPECT_THROW_MESSAGE(SplineTable(Eigen::VectorXd::Constant(1, 0.2), bad), InputError,
+                       "sampled signal: non-finite knot 0 (x=0.2, y=nan)");
+  EXPECT_THROW_MESSAGE(SplineTable(Eigen::VectorXd(), Eigen::MatrixXd(0, 3)), InputError,
+                       "sampled signal: needs at least 1 knots, got 0");
 }
 
 TEST(SplineTable, QuinticIsC4AndInterpolates) {
@@ -277,7 +285,16 @@ TEST(SplineTable, QuinticIsC4AndInterpolates) {
   const double mid = 0.5 * (time[0] + time[1]);
   EXPECT_TRUE(line(mid).isApprox(0.5 * (values.row(0) + values.row(1)).transpose(), 1e-12));
   EXPECT_THROW_MESSAGE(SplineTable(time, values.topRows(4), SplineTable::Continuity::C4),
-                       InputError, "sampled signal: 12 times for 4 samples");
+                       InputError, "sampled signal: 12 knots but 4 values");
+  // the quintic form's own checks are the cubic's (checkSplineSamples), naming the sample
+  Eigen::MatrixXd bad = values;
+  bad(5, 1) = std::numeric_limits<double>::infinity();
+  EXPECT_THROW_MESSAGE(SplineTable(time, bad, SplineTable::Continuity::C4), InputError,
+                       "sampled signal: non-finite knot 5");
+  Eigen::VectorXd repeated = time;
+  repeated[7] = repeated[6];
+  EXPECT_THROW_MESSAGE(SplineTable(repeated, values, SplineTable::Continuity::C4), InputError,
+                       "sampled signal: knots not strictly increasing at 7");
 }
 
 }  // namespace
