@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace sinew {
 namespace {
@@ -30,54 +31,6 @@ bool sameLoads(const std::vector<ExternalLoad>& a, const std::vector<ExternalLoa
   return true;
 }
 
-/** The trial's loads between frames: each run of consecutive frames carrying the same loads
- * (segments and frames) through a C⁴ SplineTable of their forces, points and torques, like the
- * other inputs (linear interpolation kinked every frame, and BDF's error test failed at most of
- * them), and across a change of loads the nearer frame. A load in a body frame is
- * re-expressed at the replayed pose (model/dynamics.cpp). */
-class SampledLoads {
- public:
-  SampledLoads(const Eigen::VectorXd& time, const std::vector<std::vector<ExternalLoad>>& loads)
-      : m_time(time), m_loads(loads), m_run(loads.size()) {
-    for (size_t first = 0; first < loads.size();) {
-      size_t end = first + 1;
-      while (end < loads.size() && sameLoads(loads[first], loads[end])) ++end;
-      const Eigen::Index frames = static_cast<Eigen::Index>(end - first);
-      Eigen::MatrixXd values(frames, 9 * static_cast<Eigen::Index>(loads[first].size()));
-      for (size_t k = first; k < end; ++k) {
-        m_run[k] = m_tables.size();
-        for (size_t i = 0; i < loads[k].size(); ++i) {
-          const ExternalLoad& l = loads[k][i];
-          values.row(static_cast<Eigen::Index>(k - first)).segment<9>(9 * i) << l.force.transpose(),
-              l.point.transpose(), l.torque.transpose();
-        }
-      }
-      m_tables.emplace_back(time.segment(first, frames), values, SplineTable::Continuity::C4);
-      first = end;
-    }
-  }
-
-  std::vector<ExternalLoad> operator()(double t) const {
-    const auto [k, w] = locate(m_time, t);
-    const size_t a = static_cast<size_t>(k), b = std::min(a + 1, m_loads.size() - 1);
-    const size_t frame = m_run[a] == m_run[b] || w < 0.5 ? a : b;
-    std::vector<ExternalLoad> out = m_loads[frame];
-    const Eigen::VectorXd v = m_tables[m_run[frame]](t);  // constant past the run's frames
-    for (size_t i = 0; i < out.size(); ++i) {
-      out[i].force = v.segment<3>(9 * i);
-      out[i].point = v.segment<3>(9 * i + 3);
-      out[i].torque = v.segment<3>(9 * i + 6);
-    }
-    return out;
-  }
-
- private:
-  const Eigen::VectorXd& m_time;
-  const std::vector<std::vector<ExternalLoad>>& m_loads;
-  std::vector<size_t> m_run;          // (nt) each frame's run, an index into m_tables
-  std::vector<SplineTable> m_tables;  // per run: (frames x 9 per load) force, point, torque
-};
-
 /** F = a∘active + passive (nm) at the Workspace's muscle lengths and speeds. */
 Eigen::VectorXd muscleTensions(const Model& model, const Workspace& ws, MuscleModel muscleModel,
                                const Eigen::VectorXd& a, Eigen::VectorXd& active,
@@ -87,6 +40,44 @@ Eigen::VectorXd muscleTensions(const Model& model, const Workspace& ws, MuscleMo
 }
 
 }  // namespace
+
+SampledLoads::SampledLoads(Eigen::VectorXd time, std::vector<std::vector<ExternalLoad>> loads)
+    : m_time(std::move(time)), m_loads(std::move(loads)), m_run(m_loads.size()) {
+  if (static_cast<size_t>(m_time.size()) != m_loads.size() || m_loads.empty()) {
+    throw InputError("reconstruction: " + std::to_string(m_loads.size()) +
+                     " frames of external loads for " + std::to_string(m_time.size()) + " times");
+  }
+  for (size_t first = 0; first < m_loads.size();) {
+    size_t end = first + 1;
+    while (end < m_loads.size() && sameLoads(m_loads[first], m_loads[end])) ++end;
+    const Eigen::Index frames = static_cast<Eigen::Index>(end - first);
+    Eigen::MatrixXd values(frames, 9 * static_cast<Eigen::Index>(m_loads[first].size()));
+    for (size_t k = first; k < end; ++k) {
+      m_run[k] = m_tables.size();
+      for (size_t i = 0; i < m_loads[k].size(); ++i) {
+        const ExternalLoad& l = m_loads[k][i];
+        values.row(static_cast<Eigen::Index>(k - first)).segment<9>(9 * i) << l.force.transpose(),
+            l.point.transpose(), l.torque.transpose();
+      }
+    }
+    m_tables.emplace_back(m_time.segment(first, frames), values, SplineTable::Continuity::C4);
+    first = end;
+  }
+}
+
+std::vector<ExternalLoad> SampledLoads::operator()(double t) const {
+  const auto [k, w] = locate(m_time, t);
+  const size_t a = static_cast<size_t>(k), b = std::min(a + 1, m_loads.size() - 1);
+  const size_t frame = m_run[a] == m_run[b] || w < 0.5 ? a : b;
+  std::vector<ExternalLoad> out = m_loads[frame];
+  const Eigen::VectorXd v = m_tables[m_run[frame]](t);  // constant past the run's frames
+  for (size_t i = 0; i < out.size(); ++i) {
+    out[i].force = v.segment<3>(9 * i);
+    out[i].point = v.segment<3>(9 * i + 3);
+    out[i].torque = v.segment<3>(9 * i + 6);
+  }
+  return out;
+}
 
 void addMuscleForceTerms(const Model& model, Workspace& ws, MuscleModel muscleModel,
                          const Eigen::VectorXd& a, Eigen::MatrixXd& K, Eigen::MatrixXd& D) {

@@ -69,6 +69,25 @@ struct ReconstructionResult {
 void addMuscleForceTerms(const Model& model, Workspace& ws, MuscleModel muscleModel,
                          const Eigen::VectorXd& a, Eigen::MatrixXd& K, Eigen::MatrixXd& D);
 
+/** The trial's loads between frames: each run of consecutive frames carrying the same loads
+ * (segments and frames) through a C⁴ SplineTable of their forces, points and torques, like the
+ * other inputs (linear interpolation kinked every frame, and BDF's error test failed at most of
+ * them), and across a change of loads the nearer frame (a load that appears or vanishes has no
+ * values to interpolate on the other side). A run of one frame is that frame's constant. Outside
+ * the samples, the first or last frame. A load in a body frame is re-expressed at the replayed
+ * pose (model/dynamics.cpp). InputError unless there is one frame of loads per time (nt >= 1). */
+class SampledLoads {
+ public:
+  SampledLoads(Eigen::VectorXd time, std::vector<std::vector<ExternalLoad>> loads);
+  std::vector<ExternalLoad> operator()(double t) const;
+
+ private:
+  Eigen::VectorXd m_time;                          // (nt)
+  std::vector<std::vector<ExternalLoad>> m_loads;  // (nt) per frame
+  std::vector<size_t> m_run;                       // (nt) each frame's run, an index into m_tables
+  std::vector<SplineTable> m_tables;  // per run: (frames x 9 per load) force, point, torque
+};
+
 /** The input for replaying a static-optimisation solution of a trial: its frames' forces,
  * activations and reserves (summed per coordinate) against the kinematics and loads it was solved
  * for. InputError naming the frame when the counts or times differ or a frame has no finite

@@ -16,6 +16,7 @@
 // - A coordinate leaving its range, a non-finite force and a CVODES failure stop the run with
 //   time, coordinate and reason and keep what was integrated.
 #include "problems/reconstruction.h"
+#include "base/errors.h"
 #include "base/units.h"
 #include "capture/demo_trial.h"
 #include "capture/synthetic.h"
@@ -30,6 +31,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <vector>
 
 namespace sinew {
 namespace {
@@ -358,6 +360,86 @@ TEST(Reconstruction, PassiveDampedArmLosesEnergy) {
     EXPECT_LE(energy, previous + 1e-7) << "sample " << k;
     previous = energy;
   }
+}
+
+// SampledLoads over a trial whose set of loads changes twice: frames 0-3 one load (segment 0),
+// frame 4 alone a load on segment 1 (a run of one frame), frames 5-8 both. Within a run each
+// value is that run's C⁴ spline (the replay's other inputs' form), which differs from the linear
+// interpolation between frames; across a change, the nearer frame's loads and values.
+TEST(SampledLoads, SplinesEachRunAndTakesTheNearerFrameAcrossAChange) {
+  const int nt = 9;
+  const double dt = 0.01;
+  const Eigen::VectorXd time = Eigen::VectorXd::LinSpaced(nt, 0.0, dt * (nt - 1));
+  // load i at frame k: 9 smooth, distinct values (force, point, torque)
+  auto sample = [&](int i, int k) {
+    Eigen::VectorXd v(9);
+    for (int c = 0; c < 9; ++c) v[c] = std::sin(7.0 * time[k] + c + 3.0 * i) * (10.0 + c);
+    return v;
+  };
+  auto load = [&](int i, int k) {
+    const Eigen::VectorXd v = sample(i, k);
+    ExternalLoad l;
+    l.segment = i;
+    l.force = v.segment<3>(0);
+    l.point = v.segment<3>(3);
+    l.torque = v.segment<3>(6);
+    l.forceFrame = i == 0 ? -1 : 1;
+    l.pointFrame = -1;
+    return l;
+  };
+  std::vector<std::vector<ExternalLoad>> loads(nt);
+  for (int k = 0; k < nt; ++k) {
+    if (k <= 3 || k >= 5) loads[k].push_back(load(0, k));
+    if (k >= 4) loads[k].push_back(load(1, k));
+  }
+  const SampledLoads sampled(time, loads);
+  auto values = [](const std::vector<ExternalLoad>& ls) {
+    Eigen::VectorXd v(9 * static_cast<Eigen::Index>(ls.size()));
+    for (size_t i = 0; i < ls.size(); ++i)
+      v.segment<9>(9 * static_cast<Eigen::Index>(i)) << ls[i].force, ls[i].point, ls[i].torque;
+    return v;
+  };
+  // frames first..last of the loads on segments `segments`, through the C⁴ spline
+  auto runSpline = [&](int first, int last, std::vector<int> segments) {
+    Eigen::MatrixXd v(last - first + 1, 9 * static_cast<Eigen::Index>(segments.size()));
+    for (int k = first; k <= last; ++k)
+      for (size_t i = 0; i < segments.size(); ++i)
+        v.row(k - first).segment<9>(9 * static_cast<Eigen::Index>(i)) =
+            sample(segments[i], k).transpose();
+    return SplineTable(time.segment(first, last - first + 1), v, SplineTable::Continuity::C4);
+  };
+  const SplineTable first = runSpline(0, 3, {0}), last = runSpline(5, 8, {0, 1});
+  auto expectLoads = [&](double t, std::vector<int> segments, const Eigen::VectorXd& expected) {
+    const std::vector<ExternalLoad> got = sampled(t);
+    ASSERT_EQ(got.size(), segments.size()) << "t " << t;
+    for (size_t i = 0; i < got.size(); ++i) {
+      EXPECT_EQ(got[i].segment, segments[i]) << "t " << t;
+      EXPECT_EQ(got[i].forceFrame, segments[i] == 0 ? -1 : 1) << "t " << t;
+    }
+    EXPECT_TRUE(values(got).isApprox(expected, 1e-12))
+        << "t " << t << "\n got " << values(got).transpose() << "\n expected "
+        << expected.transpose();
+  };
+  // within the runs of several frames: the run's spline, not the chord between frames
+  for (double t : {0.0, 0.004, 0.013, 0.02, 0.027}) expectLoads(t, {0}, first(t));
+  for (double t : {0.05, 0.056, 0.065, 0.071, 0.08}) expectLoads(t, {0, 1}, last(t));
+  const double mid = 0.5 * (time[1] + time[2]);
+  const Eigen::VectorXd chord = 0.5 * (sample(0, 1) + sample(0, 2));
+  EXPECT_GT((first(mid) - chord).cwiseAbs().maxCoeff(), 1e-4);
+  // across a change: the nearer frame, whole (its loads and its values)
+  expectLoads(time[3] + 0.4 * dt, {0}, sample(0, 3));
+  expectLoads(time[3] + 0.6 * dt, {1}, sample(1, 4));
+  // the run of one frame is its constant, up to the halfway points on both sides
+  expectLoads(time[4], {1}, sample(1, 4));
+  expectLoads(time[4] + 0.4 * dt, {1}, sample(1, 4));
+  Eigen::VectorXd both(18);
+  both << sample(0, 5), sample(1, 5);
+  expectLoads(time[4] + 0.6 * dt, {0, 1}, both);
+  // outside the samples: the first and last frames
+  expectLoads(-1.0, {0}, sample(0, 0));
+  both << sample(0, 8), sample(1, 8);
+  expectLoads(1.0, {0, 1}, both);
+  EXPECT_THROW(SampledLoads(time.head(4), loads), InputError);
 }
 
 }  // namespace
