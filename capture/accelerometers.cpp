@@ -148,25 +148,33 @@ FusionResult estimateAccelerations(const Model& model, const Workspace& ws,
   // so the count of |r_kk| > 1e-8 |r_11| is the numerical rank and |r_11| / |r_nn| a lower
   // estimate of σ_max / σ_min (the exact ratio from the singular values on request). The thin
   // SVD this replaces was most of a frame's fusion (estimateAccelerations 1000 -> 275 µs of CPU
-  // in trial_kinematics_bench, issue 15).
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr;
-  if (ns > 0) qr.compute(As);
-  const Eigen::Index m = std::min<Eigen::Index>(n, ns);
-  const double r11 = m > 0 ? std::abs(qr.matrixR()(0, 0)) : 0.0;
-  while (out.observedDirections < m &&
-         std::abs(qr.matrixR()(out.observedDirections, out.observedDirections)) > 1e-8 * r11)
-    ++out.observedDirections;
-  const bool fullRank = out.observedDirections == nu;
-  if (!fullRank) {
-    out.conditionNumber = std::numeric_limits<double>::infinity();
-  } else if (options.exactCondition) {
-    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(As).singularValues();
-    out.conditionNumber = sv[0] / sv[sv.size() - 1];
-  } else {
-    out.conditionNumber = r11 / std::abs(qr.matrixR()(nu - 1, nu - 1));
-  }
-
+  // in trial_kinematics_bench, issue 15). Fewer channels or seen columns than nu make A rank
+  // deficient whatever its values: the condition is then infinite without a factorisation, and
+  // the QR runs only for a caller that wants the rank or for the sensors-only solve.
   const double priorWeight = std::isinf(options.priorStd) ? 0.0 : 1.0 / options.priorStd;
+  const bool shapeDeficient = n < nu || ns < nu;
+  const bool needQr = ns > 0 && (!shapeDeficient || priorWeight == 0.0 || options.diagnostics);
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr;
+  bool fullRank = false;
+  if (needQr) {
+    qr.compute(As);
+    const Eigen::Index m = std::min<Eigen::Index>(n, ns);
+    const double r11 = std::abs(qr.matrixR()(0, 0));
+    while (out.observedDirections < m &&
+           std::abs(qr.matrixR()(out.observedDirections, out.observedDirections)) > 1e-8 * r11)
+      ++out.observedDirections;
+    fullRank = out.observedDirections == nu;
+    if (fullRank && options.exactCondition) {
+      const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(As).singularValues();
+      out.conditionNumber = sv[0] / sv[sv.size() - 1];
+    } else if (fullRank) {
+      out.conditionNumber = r11 / std::abs(qr.matrixR()(nu - 1, nu - 1));
+    }
+  } else if (ns > 0) {
+    out.observedDirections = -1;
+  }
+  if (!fullRank) out.conditionNumber = std::numeric_limits<double>::infinity();
+
   if (priorWeight == 0.0 && !fullRank) {
     throw InputError(
         "the accelerometers observe " + std::to_string(out.observedDirections) + " of " +
@@ -178,19 +186,23 @@ FusionResult estimateAccelerations(const Model& model, const Workspace& ws,
   // and the posterior covariance is (AᵀA + w²I)⁻¹: N⁻¹ on the seen columns, 1/w² on the others.
   const Eigen::VectorXd b = rhs - A * udotKinematic;
   out.udot = udotKinematic;
-  out.variance =
-      Eigen::VectorXd::Constant(nu, priorWeight > 0.0 ? 1.0 / (priorWeight * priorWeight)
-                                                      : std::numeric_limits<double>::infinity());
+  if (options.diagnostics)
+    out.variance =
+        Eigen::VectorXd::Constant(nu, priorWeight > 0.0 ? 1.0 / (priorWeight * priorWeight)
+                                                        : std::numeric_limits<double>::infinity());
   if (ns == 0) return out;
-  Eigen::VectorXd d(ns), varianceSeen(ns);
+  Eigen::VectorXd d(ns), varianceSeen;
   if (priorWeight == 0.0) {
     // sensors only, full column rank: the QR's solve, and (AᵀA)⁻¹ = P R⁻¹ R⁻ᵀ Pᵀ
     d = qr.solve(b);
-    const Eigen::MatrixXd Rinv =
-        qr.matrixR().topLeftCorner(ns, ns).triangularView<Eigen::Upper>().solve(
-            Eigen::MatrixXd::Identity(ns, ns));
-    for (Eigen::Index k = 0; k < ns; ++k)
-      varianceSeen[qr.colsPermutation().indices()[k]] = Rinv.row(k).squaredNorm();
+    if (options.diagnostics) {
+      const Eigen::MatrixXd Rinv =
+          qr.matrixR().topLeftCorner(ns, ns).triangularView<Eigen::Upper>().solve(
+              Eigen::MatrixXd::Identity(ns, ns));
+      varianceSeen.resize(ns);
+      for (Eigen::Index k = 0; k < ns; ++k)
+        varianceSeen[qr.colsPermutation().indices()[k]] = Rinv.row(k).squaredNorm();
+    }
   } else {
     // N = AsᵀAs + w²I is positive definite: its Cholesky factor L gives the solve and
     // diag(N⁻¹) = the column norms² of L⁻¹. Its condition is at most (σ_max² + w²) / w² (the
@@ -203,13 +215,14 @@ FusionResult estimateAccelerations(const Model& model, const Workspace& ws,
     const Eigen::LLT<Eigen::MatrixXd> llt(N);
     SINEW_ASSERT(llt.info() == Eigen::Success);
     d = llt.solve(As.transpose() * b);
-    const Eigen::MatrixXd Linv = llt.matrixL().solve(Eigen::MatrixXd::Identity(ns, ns));
-    varianceSeen = Linv.colwise().squaredNorm().transpose();
+    if (options.diagnostics) {
+      const Eigen::MatrixXd Linv = llt.matrixL().solve(Eigen::MatrixXd::Identity(ns, ns));
+      varianceSeen = Linv.colwise().squaredNorm().transpose();
+    }
   }
-  for (Eigen::Index k = 0; k < ns; ++k) {
-    out.udot[seen[k]] += d[k];
-    out.variance[seen[k]] = varianceSeen[k];
-  }
+  for (Eigen::Index k = 0; k < ns; ++k) out.udot[seen[k]] += d[k];
+  if (options.diagnostics)
+    for (Eigen::Index k = 0; k < ns; ++k) out.variance[seen[k]] = varianceSeen[k];
   return out;
 }
 

@@ -28,18 +28,29 @@ struct FusionOptions {
   /** conditionNumber from the singular values (one SVD per call) instead of the pivoted QR's
    * diagonal; for a caller that reports it, not for the per-frame fusion. */
   bool exactCondition = false;
+  /** The posterior variance (one triangular inverse of the ns x ns Cholesky factor) and the
+   * numerical rank observedDirections (a column-pivoted QR) also where the Jacobian's shape
+   * already says it is rank deficient (fewer channels, or fewer coordinates on the sensors'
+   * chains, than nu). Trial kinematics keeps only udot and the condition number: off, its fusion
+   * is one Cholesky solve per frame. */
+  bool diagnostics = true;
   void validate() const;
 };
 
 struct FusionResult {
-  Eigen::VectorXd udot;      // (nu) fused accelerations
-  Eigen::VectorXd variance;  // (nu) of udot: diag of the posterior covariance
-  /** Of the weighted sensor Jacobian, infinity when it is rank deficient; else |r_11| / |r_nn|
-   * of its column-pivoted QR (a lower estimate of σ_max / σ_min), or exactly σ_max / σ_min
-   * with FusionOptions::exactCondition. */
+  Eigen::VectorXd udot;  // (nu) fused accelerations
+  /** (nu) of udot: diag of the posterior covariance; empty without FusionOptions::diagnostics */
+  Eigen::VectorXd variance;
+  /** σ_max / σ_min of the weighted sensor Jacobian A (channels x nu), infinity when A is rank
+   * deficient: exactly so, without a factorisation, when it has fewer channels than nu or a
+   * coordinate outside every sensor's chain (a zero column; the whole body's 30 channels and
+   * 114 coordinates always), where the prior alone fixes those directions. Else |r_11| / |r_nn|
+   * of A's column-pivoted QR (a lower estimate of σ_max / σ_min), or exactly σ_max / σ_min with
+   * FusionOptions::exactCondition. */
   double conditionNumber = 0.0;
-  /** Numerical rank of the weighted sensor Jacobian: the pivoted QR's |r_kk| above 1e-8 |r_11|.
-   */
+  /** Numerical rank of the weighted sensor Jacobian: the pivoted QR's |r_kk| above 1e-8 |r_11|;
+   * -1 (not computed) without FusionOptions::diagnostics when A's shape makes it rank deficient
+   * and the prior is finite. */
   int observedDirections = 0;
 };
 

@@ -195,6 +195,9 @@ TrialKinematics calcTrialKinematics(const Model& model, const Trial& trial,
     out.udotSource = "accelerometers";
     const std::string accWhat = trial.source + " accelerometers";
     std::vector<double> condition(nf, 0.0);
+    // only q̈ and the condition number are kept: no variance, no rank
+    FusionOptions fusion = options.fusion;
+    fusion.diagnostics = false;
     ParallelForOptions po;
     po.threads = options.threads;  // interpolateRow's message names the frame's time
     parallelFor(
@@ -203,8 +206,8 @@ TrialKinematics calcTrialKinematics(const Model& model, const Trial& trial,
           const Eigen::VectorXd readings = interpolateRow(
               trial.accelerometers.time, trial.accelerometers.data, out.time[f], accWhat);
           calcKinematics(model, *ws, out.q.row(f).transpose(), out.u.row(f).transpose());
-          const FusionResult r = estimateAccelerations(model, *ws, readings,
-                                                       out.udot.row(f).transpose(), options.fusion);
+          const FusionResult r =
+              estimateAccelerations(model, *ws, readings, out.udot.row(f).transpose(), fusion);
           out.udot.row(f) = r.udot.transpose();
           condition[f] = r.conditionNumber;
         });

@@ -49,9 +49,13 @@ struct TrialKinematics {
   Eigen::MatrixXd u;                             ///< (nf x nu)
   Eigen::MatrixXd udot;                          ///< (nf x nu)
   std::vector<std::vector<ExternalLoad>> loads;  ///< (nf) one entry per trial load
-  std::string qSource;                ///< "coordinates" or "markers (inverse kinematics)"
-  std::string udotSource;             ///< "spline" or "accelerometers"
-  double worstFusionCondition = 0.0;  ///< over the frames, when fused
+  std::string qSource;     ///< "coordinates" or "markers (inverse kinematics)"
+  std::string udotSource;  ///< "spline" or "accelerometers"
+  /** When fused: the largest FusionResult::conditionNumber over the frames, σ_max / σ_min of the
+   * weighted sensor Jacobian; infinite (null in summary.json) whenever the sensors cannot see
+   * every coordinate, as on the whole body (30 channels, 114 coordinates), where the prior fixes
+   * the unseen directions. */
+  double worstFusionCondition = 0.0;
   double worstIkRmsError = 0.0;       ///< m, when q came from markers
   std::vector<std::string> warnings;  ///< e.g. a dependent coordinate the trial disagrees with
   int numFrames() const { return static_cast<int>(time.size()); }

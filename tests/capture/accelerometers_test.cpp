@@ -154,6 +154,14 @@ TEST(Accelerometers, FusionMatchesTheSvdSolutionOnTheWholeBody) {
           << "trial " << trial << ", priorStd " << priorStd;
       // the fusion moved q̈ towards the truth where the sensors look
       EXPECT_LT((r.udot - udot).norm(), miss.norm());
+      // without the diagnostics (as trial kinematics runs it) the same solve, no variance and
+      // no rank: the shape (30 channels, 114 coordinates) already says the condition is infinite
+      options.diagnostics = false;
+      const FusionResult lean = estimateAccelerations(*model, ws, f, udot + miss, options);
+      EXPECT_EQ(lean.udot, r.udot);
+      EXPECT_EQ(lean.variance.size(), 0);
+      EXPECT_EQ(lean.observedDirections, -1);
+      EXPECT_EQ(lean.conditionNumber, kInf);
     }
   }
 }
@@ -211,6 +219,20 @@ TEST(Accelerometers, SensorsOnlyVarianceAndConditionOnArm2) {
   EXPECT_NEAR(exact.conditionNumber, sv[0] / sv[1], 1e-9 * sv[0] / sv[1]);
   EXPECT_LE(r.conditionNumber, exact.conditionNumber * (1 + 1e-12));
   EXPECT_GT(r.conditionNumber, 1.0);
+  // a square Jacobian may be regular: without the diagnostics its QR still gives the rank and
+  // the condition, with a prior as without
+  for (double priorStd : {kInf, 50.0}) {
+    FusionOptions lean = options, full = options;
+    lean.exactCondition = full.exactCondition = false;
+    lean.diagnostics = false;
+    lean.priorStd = full.priorStd = priorStd;
+    const FusionResult a = estimateAccelerations(*model, ws, f, Eigen::Vector2d::Zero(), lean);
+    const FusionResult b = estimateAccelerations(*model, ws, f, Eigen::Vector2d::Zero(), full);
+    EXPECT_EQ(a.udot, b.udot);
+    EXPECT_EQ(a.observedDirections, 2);
+    EXPECT_EQ(a.conditionNumber, b.conditionNumber);
+    EXPECT_EQ(a.variance.size(), 0);
+  }
 }
 
 TEST(Accelerometers, WrongSizesAreInputErrors) {
