@@ -2,10 +2,10 @@
 #include "base/text.h"
 
 #include "base/errors.h"
+#include "base/shortest_double.h"
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -115,9 +115,8 @@ void checkSampleMagnitude(double v, const std::string& where, const std::string&
 }
 
 std::string formatDouble(double x) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), x);
-  return std::string(buffer, result.ptr);
+  char buffer[kMaxShortestChars];
+  return std::string(buffer, writeShortest(buffer, x));
 }
 
 namespace {

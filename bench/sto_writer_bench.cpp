@@ -2,18 +2,22 @@
 // item 1: output writing <= 10 us per frame). BM_WholebodyOutputs writes the four files of a
 // 901-frame solve (activations and forces of the 300 muscles, a reserve and a torque per
 // coordinate) through StoWriter into a scratch folder, committed, as the command does;
-// BM_WholebodyRowFormatting formats the same rows into memory only (std::to_chars shortest
-// round-trip form), the floor of the former. Values are full-precision doubles (17 significant
-// digits, as solver output is), the costliest case for shortest-form formatting. us_per_frame
-// is CPU time per frame (Google Benchmark divides rate counters by CPU time).
+// BM_WholebodyRowFormatting formats the same rows into memory only (shortest round-trip form,
+// base/shortest_double.h), the floor of the former; BM_WholebodyValueFormatting/formatter:0 and
+// :1 format the values alone by std::to_chars and by text::writeShortest. Values are full-precision
+// doubles (17 significant digits, as solver output is), the costliest case for shortest-form
+// formatting. us_per_frame is CPU time per frame (Google Benchmark divides rate counters by CPU
+// time).
+#include "base/shortest_double.h"
 #include "base/text.h"
-#include "capture/io/text_fields.h"
 #include "capture/io/sto_writer.h"
+#include "capture/io/text_fields.h"
 #include "model/model_yaml.h"
 
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <filesystem>
 #include <random>
 
@@ -93,6 +97,37 @@ void BM_WholebodyRowFormatting(benchmark::State& state) {
       1e-6 * kFrames, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_WholebodyRowFormatting)->Unit(benchmark::kMillisecond);
+
+/** The same frames' values one at a time, by std::to_chars (formatter:0) and by
+ * text::writeShortest (formatter:1), which writes the same characters: what replacing the one by
+ * the other saves per frame. */
+void BM_WholebodyValueFormatting(benchmark::State& state) {
+  const Outputs o = wholebodyOutputs();
+  const bool ours = state.range(0) != 0;
+  char buffer[64];
+  size_t bytes = 0;
+  for (auto _ : state) {
+    for (int f = 0; f < kFrames; ++f) {
+      for (const Eigen::MatrixXd* m : {&o.activations, &o.forces, &o.reserves, &o.torques}) {
+        for (Eigen::Index k = 0; k < m->rows(); ++k) {
+          const double v = (*m)(k, f);
+          const char* end = ours ? sinew::text::writeShortest(buffer, v)
+                                 : std::to_chars(buffer, buffer + sizeof buffer, v).ptr;
+          bytes += static_cast<size_t>(end - buffer);
+        }
+      }
+    }
+    benchmark::DoNotOptimize(bytes);
+  }
+  state.SetItemsProcessed(state.iterations() * kFrames);
+  state.counters["us_per_frame"] = benchmark::Counter(
+      1e-6 * kFrames, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_WholebodyValueFormatting)
+    ->ArgName("formatter")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -1,4 +1,4 @@
-// sto_writer.cpp: see sto_writer.h. A row is formatted into one buffer (std::to_chars, no
+// sto_writer.cpp: see sto_writer.h. A row is formatted into one buffer (text::writeShortest, no
 // locale, no stream state) and handed to the stream in one write: the per-frame outputs of a
 // whole-body solve are a few hundred values a frame, which ostream's operator<< made a visible
 // share of the run (bench/sto_writer_bench.cpp).

@@ -1,7 +1,8 @@
 // text_fields.cpp: see text_fields.h.
 #include "capture/io/text_fields.h"
 
-#include <charconv>
+#include "base/shortest_double.h"
+
 #include <vector>
 
 namespace sinew::io_detail {
@@ -35,11 +36,12 @@ void writeTable(std::ostream& out, const TimeSeries& series, char separator) {
 }
 
 char* formatRow(char* out, double time, const double* values, long n, long stride, char separator) {
-  // to_chars cannot fail here: every double fits in kMaxFieldChars - 1 characters
-  out = std::to_chars(out, out + kMaxFieldChars, time).ptr;
+  // each field gets kMaxFieldChars - 1 >= text::kMaxShortestChars characters of room
+  static_assert(kMaxFieldChars - 1 >= text::kMaxShortestChars);
+  out = text::writeShortest(out, time);
   for (long k = 0; k < n; ++k) {
     *out++ = separator;
-    out = std::to_chars(out, out + kMaxFieldChars, values[k * stride]).ptr;
+    out = text::writeShortest(out, values[k * stride]);
   }
   *out++ = '\n';
   return out;

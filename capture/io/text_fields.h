@@ -23,8 +23,9 @@ void writeTable(std::ostream& out, const TimeSeries& series, char separator);
 // plus its separator.
 inline constexpr int kMaxFieldChars = 25;
 // Writes time and the n values at values[0], values[stride], ... in their shortest round-trip
-// form (std::to_chars), `separator` between fields, then '\n', at out, which has room for
-// (n + 1) * kMaxFieldChars characters; returns the end of what was written.
+// form (text::writeShortest: std::to_chars' characters, faster), `separator` between fields, then
+// '\n', at out, which has room for (n + 1) * kMaxFieldChars characters (each field may scribble
+// up to text::kMaxShortestChars past its start); returns the end of what was written.
 char* formatRow(char* out, double time, const double* values, long n, long stride, char separator);
 
 }  // namespace sinew::io_detail
