@@ -289,7 +289,7 @@ void loadSolve(SolveCommandOptions& o, SolveRun& sr) {
   // only the rows --time needs are read, unless the whole trial is to be exported
   const TimeWindow window = o.exportTrial.empty() ? ko.readWindow() : TimeWindow{};
   sr.trial = bare ? loadOpenSimTrial(o.trial, o.externalLoads, *model, &dataWarnings, window)
-                  : loadTrial(o.trial, *model, window);
+                  : loadTrial(o.trial, *model, window, o.threads);
   const Trial& trial = sr.trial;
   dataWarnings.insert(dataWarnings.end(), trial.warnings.begin(), trial.warnings.end());
   for (const std::string& w : dataWarnings) std::cerr << "warning: " << w << "\n";

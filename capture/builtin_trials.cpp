@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 
 std::string builtinTrialDir() { return builtinModelDir() + "/trials"; }
 
-Trial loadTrial(const std::string& nameOrPath, const Model& model, const TimeWindow& window) {
+Trial loadTrial(const std::string& nameOrPath, const Model& model, const TimeWindow& window,
+                int threads) {
   fs::path p(nameOrPath);
   std::error_code ec;  // (a symlink loop or an over-long name: no such trial, not an exception)
   if (fs::is_directory(p, ec)) p /= "trial.yaml";
@@ -22,7 +23,11 @@ Trial loadTrial(const std::string& nameOrPath, const Model& model, const TimeWin
   const fs::path builtin = fs::path(builtinTrialDir()) / nameOrPath / "trial.yaml";
   if (fs::is_regular_file(builtin, ec))
     return loadTrial(readTrialManifest(builtin.string()), model, window);
-  if (nameOrPath == kDemoTrialName) return makeDemoTrial(model);
+  if (nameOrPath == kDemoTrialName) {
+    DemoTrialOptions demo;
+    demo.threads = threads;
+    return makeDemoTrial(model, demo);
+  }
   throw InputError("no trial manifest '" + nameOrPath +
                    "' and no built-in trial of that name; built-in: " + kDemoTrialName);
 }

@@ -11,8 +11,10 @@
 
 namespace sinew {
 
-/** A built-in trial name (`demo`), a manifest path, or a folder holding trial.yaml. */
-Trial loadTrial(const std::string& nameOrPath, const Model& model, const TimeWindow& window = {});
+/** A built-in trial name (`demo`), a manifest path, or a folder holding trial.yaml; threads
+ * synthesise a built-in trial (the same trial for any count). */
+Trial loadTrial(const std::string& nameOrPath, const Model& model, const TimeWindow& window = {},
+                int threads = 1);
 
 /** Directory of built-in trial folders (model/data/trials). */
 std::string builtinTrialDir();

@@ -298,14 +298,13 @@ Trial makeDemoTrial(const Model& model, const DemoTrialOptions& options) {
   co.markerNoise = options.markerNoise;
   co.accelRate = options.accelRate;
   co.seed = options.seed;
+  co.threads = options.threads;
   // force plates: the loads that balance the true motion, found at the state and inverse
   // dynamics the synthesis realises anyway; truth torques include them
-  std::vector<std::array<ExternalLoad, 2>> footLoads;
-  const SampleLoads balance = [&](int sample, const Workspace& ws, const Eigen::VectorXd&,
+  const SampleLoads balance = [&](int, const Workspace& ws, const Eigen::VectorXd&,
                                   const Eigen::VectorXd& tau0) {
-    SINEW_ASSERT(sample == static_cast<int>(footLoads.size()));
-    footLoads.push_back(balanceRoot(model, ws, tau0, feet, 0.0).loads);
-    return std::vector<ExternalLoad>(footLoads.back().begin(), footLoads.back().end());
+    const std::array<ExternalLoad, 2> l = balanceRoot(model, ws, tau0, feet, 0.0).loads;
+    return std::vector<ExternalLoad>(l.begin(), l.end());
   };
   Capture cap = synthesizeCapture(model, motion, co, balance);
 
@@ -320,7 +319,7 @@ Trial makeDemoTrial(const Model& model, const DemoTrialOptions& options) {
   trial.accelerometers = std::move(cap.accelerometers);
 
   const int nq = model.nq(), ns = cap.truth.numSamples();
-  SINEW_ASSERT(static_cast<int>(footLoads.size()) == ns);
+  SINEW_ASSERT(static_cast<int>(cap.loads.size()) == ns);
   TrialLoad plates[2];
   const char* names[2] = {"foot_r", "foot_l"};
   for (int s = 0; s < 2; ++s) {
@@ -329,7 +328,7 @@ Trial makeDemoTrial(const Model& model, const DemoTrialOptions& options) {
     plates[s].time = cap.truth.time;
     plates[s].data.resize(ns, 9);
     for (int i = 0; i < ns; ++i) {
-      const ExternalLoad& l = footLoads[i][s];
+      const ExternalLoad& l = cap.loads[i][s];
       plates[s].data.row(i) << l.force.transpose(), l.point.transpose(), l.torque.transpose();
     }
   }

@@ -31,6 +31,7 @@ struct DemoTrialOptions {
   double markerNoise = 0.001;        ///< m
   double accelRate = 1000.0;         ///< Hz, also the force plates' rate; a multiple of both above
   std::uint64_t seed = 1;
+  int threads = 1;  ///< for the synthesis (CaptureOptions::threads): the same trial for any count
   void validate() const;
 };
 

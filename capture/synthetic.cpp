@@ -2,6 +2,7 @@
 #include "capture/synthetic.h"
 
 #include "base/errors.h"
+#include "base/parallel.h"
 #include "base/text.h"
 #include "capture/accelerometers.h"
 #include "model/dynamics.h"
@@ -9,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <sstream>
 
@@ -82,6 +84,7 @@ void CaptureOptions::validate() const {
   if (markerNoise < 0.0 || accelNoiseScale < 0.0 || accelBiasStd < 0.0) {
     throw InputError("synthetic capture: noise levels must be >= 0");
   }
+  if (threads < 1) throw InputError("synthetic capture: threads must be >= 1");
 }
 
 Capture synthesizeCapture(const Model& model, const MinimumJerkMotion& motion,
@@ -89,7 +92,6 @@ Capture synthesizeCapture(const Model& model, const MinimumJerkMotion& motion,
   options.validate();
   std::mt19937_64 rng(options.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
-  Workspace ws(model);
   const int nq = model.nq();
   const int na =
       static_cast<int>(std::llround((options.endTime - options.startTime) * options.accelRate)) + 1;
@@ -123,32 +125,52 @@ Capture synthesizeCapture(const Model& model, const MinimumJerkMotion& motion,
   cap.markers.time.resize(nm);
   cap.markers.positions.resize(nm, 3 * nk);
 
-  Eigen::VectorXd q, qd, qdd;
+  // the noise-free signals, sample by sample on the workers: each sample's realisation is
+  // independent of the others (its own Workspace), so the thread count changes nothing
+  if (loads) cap.loads.resize(na);
+  ParallelForOptions po;
+  po.threads = options.threads;
+  parallelFor(
+      na, po, [&] { return std::make_unique<Workspace>(model); },
+      [&](std::unique_ptr<Workspace>& ws, int i) {
+        const double t = options.startTime + i / options.accelRate;
+        Eigen::VectorXd q, qd, qdd;
+        motion.evaluate(t, q, qd, qdd);
+        calcKinematics(model, *ws, q, qd);
+        // with loads, inverse dynamics is linear in them: τ = τ₀ − Σ J_Pᵀ F, one O(n) pass at
+        // the state realised here instead of a second realisation and inverse dynamics by the
+        // caller
+        Eigen::VectorXd tau = calcInverseDynamics(model, *ws, qdd);
+        if (loads) {
+          cap.loads[i] = loads(i, *ws, qdd, tau);
+          if (!cap.loads[i].empty()) tau -= calcLoadGeneralizedForces(model, *ws, cap.loads[i]);
+        }
+        cap.truth.time[i] = t;
+        cap.truth.data.row(i) << q.transpose(), qd.transpose(), qdd.transpose(), tau.transpose();
+        cap.accelerometers.time[i] = t;
+        cap.accelerometers.data.row(i) = calcAccelerometerReadings(model, *ws, qdd).transpose();
+        if (i % stride == 0) {
+          const int m = i / stride;
+          cap.markers.time[m] = t;
+          const Eigen::Matrix3Xd p = calcMarkerPositions(model, *ws);
+          for (int k = 0; k < nk; ++k)
+            for (int a = 0; a < 3; ++a) cap.markers.positions(m, 3 * k + a) = p(a, k);
+        }
+      });
+  // the noise, drawn in the order of a one-pass recording: each sample's channels, then its
+  // markers when it is a marker sample
   for (int i = 0; i < na; ++i) {
-    const double t = options.startTime + i / options.accelRate;
-    motion.evaluate(t, q, qd, qdd);
-    calcKinematics(model, ws, q, qd);
-    // with loads, inverse dynamics is linear in them: τ = τ₀ − Σ J_Pᵀ F, one O(n) pass at the
-    // state realised here instead of a second realisation and inverse dynamics by the caller
-    Eigen::VectorXd tau = calcInverseDynamics(model, ws, qdd);
-    if (loads) {
-      const std::vector<ExternalLoad> l = loads(i, ws, qdd, tau);
-      if (!l.empty()) tau -= calcLoadGeneralizedForces(model, ws, l);
-    }
-    cap.truth.time[i] = t;
-    cap.truth.data.row(i) << q.transpose(), qd.transpose(), qdd.transpose(), tau.transpose();
-    const Eigen::VectorXd f = calcAccelerometerReadings(model, ws, qdd);
-    cap.accelerometers.time[i] = t;
-    for (Eigen::Index c = 0; c < f.size(); ++c) {
-      cap.accelerometers.data(i, c) = f[c] + bias[c] + noise[c] * normal(rng);
+    for (Eigen::Index c = 0; c < cap.accelerometers.data.cols(); ++c) {
+      double& f = cap.accelerometers.data(i, c);
+      f = f + bias[c] + noise[c] * normal(rng);
     }
     if (i % stride == 0) {
       const int m = i / stride;
-      cap.markers.time[m] = t;
-      const Eigen::Matrix3Xd p = calcMarkerPositions(model, ws);
       for (int k = 0; k < nk; ++k)
-        for (int a = 0; a < 3; ++a)
-          cap.markers.positions(m, 3 * k + a) = p(a, k) + options.markerNoise * normal(rng);
+        for (int a = 0; a < 3; ++a) {
+          double& p = cap.markers.positions(m, 3 * k + a);
+          p = p + options.markerNoise * normal(rng);
+        }
     }
   }
   return cap;

@@ -43,6 +43,9 @@ struct CaptureOptions {
   double accelNoiseScale = 1.0;           // multiplies each sensor's `noise`
   double accelBiasStd = 0.0;              // m/s², std of a constant bias drawn per channel
   std::uint64_t seed = 1;
+  /** Workers realising the samples (base/parallel.h); the capture is the same bit for bit for
+   * every count: the noise is drawn afterwards, in sample order, on one thread. */
+  int threads = 1;
   void validate() const;
 };
 
@@ -51,11 +54,14 @@ struct Capture {
   TimeSeries truth;
   MarkerSeries markers;       // at markerRate, with noise
   TimeSeries accelerometers;  // at accelRate, labels accelerometerChannelNames(model)
+  /** (truth samples) what the SampleLoads returned at each sample; empty without one */
+  std::vector<std::vector<ExternalLoad>> loads;
 };
 
 /** Loads acting on the body at sample `sample`, from the Workspace realised at the truth's q, q̇
  * (calcKinematics), its q̈ (nu) and the inverse dynamics without loads there (nu): the truth
- * torques become those with the loads. Called once per sample, in order. */
+ * torques become those with the loads. Called once per sample, from several threads at once
+ * (different samples, in no set order) when CaptureOptions::threads > 1. */
 using SampleLoads = std::function<std::vector<ExternalLoad>(
     int sample, const Workspace& ws, const Eigen::VectorXd& udot,
     const Eigen::VectorXd& tauWithoutLoads)>;

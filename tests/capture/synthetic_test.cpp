@@ -4,6 +4,7 @@
 // exact (inverse kinematics).
 #include "capture/synthetic.h"
 #include "base/errors.h"
+#include "capture/demo_trial.h"
 #include "capture/inverse_kinematics.h"
 #include "model/dynamics.h"
 #include "model/kinematics.h"
@@ -92,6 +93,55 @@ TEST(SyntheticCapture, TruthIsConsistent) {
   EXPECT_NEAR(tau[1], t.data(i, 7), 1e-12);
   // the move spans about 90 degrees at the elbow in 0.5 s
   EXPECT_NEAR(t.data(t.numSamples() - 1, 1) - t.data(0, 1), M_PI / 2, 1e-12);
+}
+
+TEST(SyntheticCapture, TheThreadCountChangesNothing) {
+  // the samples are realised on the workers, the noise drawn afterwards in sample order: bit for
+  // bit the one-thread capture, loads (a pull on the forearm growing with the elbow speed, read
+  // from the sample's Workspace) and the torques they enter included
+  const auto model = loadModel("arm2");
+  double end = 0;
+  const MinimumJerkMotion motion = arm2Motion(true, end);
+  const int forearm = model->findSegment("forearm");
+  ASSERT_GE(forearm, 0);
+  const SampleLoads pull = [&](int sample, const Workspace& ws, const Eigen::VectorXd&,
+                               const Eigen::VectorXd&) {
+    ExternalLoad l;
+    l.segment = forearm;
+    l.force = Eigen::Vector3d(ws.u[1], 0.01 * sample, 0.0);
+    return std::vector<ExternalLoad>{l};
+  };
+  CaptureOptions o = options(3);
+  o.accelBiasStd = 0.1;
+  const Capture one = synthesizeCapture(*model, motion, o, pull);
+  o.threads = 3;
+  const Capture three = synthesizeCapture(*model, motion, o, pull);
+  EXPECT_EQ(one.truth.time, three.truth.time);
+  EXPECT_EQ(one.truth.data, three.truth.data);
+  EXPECT_EQ(one.markers.time, three.markers.time);
+  EXPECT_EQ(one.markers.positions, three.markers.positions);
+  EXPECT_EQ(one.accelerometers.data, three.accelerometers.data);
+  ASSERT_EQ(three.loads.size(), static_cast<size_t>(three.truth.numSamples()));
+  EXPECT_EQ(three.loads[500][0].force, one.loads[500][0].force);
+  EXPECT_DOUBLE_EQ(three.loads[500][0].force[1], 5.0);
+  // the loads enter the truth torques: without them the torques differ
+  o.threads = 1;
+  EXPECT_NE(synthesizeCapture(*model, motion, o).truth.data, one.truth.data);
+  o.threads = 0;
+  EXPECT_THROW_MESSAGE(o.validate(), InputError, "synthetic capture: threads must be >= 1");
+}
+
+TEST(SyntheticCapture, TheWholebodyDemoIsTheSameOnTwoThreads) {
+  const auto model = loadModel("wholebody");
+  DemoTrialOptions two;
+  two.threads = 2;
+  const Trial a = makeDemoTrial(*model), b = makeDemoTrial(*model, two);
+  EXPECT_EQ(a.truth.data, b.truth.data);
+  EXPECT_EQ(a.markers.positions, b.markers.positions);
+  EXPECT_EQ(a.accelerometers.data, b.accelerometers.data);
+  EXPECT_EQ(a.coordinates.data, b.coordinates.data);
+  ASSERT_EQ(a.externalLoads.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) EXPECT_EQ(a.externalLoads[k].data, b.externalLoads[k].data);
 }
 
 TEST(InverseKinematics, ExactMarkersGiveExactAngles) {
