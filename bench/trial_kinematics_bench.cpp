@@ -1,11 +1,11 @@
 // trial_kinematics_bench.cpp: the trial-kinematics stage of `sinew solve wholebody demo` (901
 // frames, 114 coordinates, 10 three-axis accelerometers), whole and by part. Target: ≤ 50 µs per
 // frame for the whole stage (issue 15).
-//   BM_TrialKinematics/fusion         calcTrialKinematics as `sinew solve` runs it (counter
-//   us_per_frame) BM_TrialKinematics/no_fusion      the same without the accelerometers: filter and
-//   splines only BM_FusionFrame                    one frame's fusion: calcKinematics +
-//   estimateAccelerations BM_FusionSolve                    estimateAccelerations alone at a
-//   realized frame
+// - BM_TrialKinematics/fusion:1: calcTrialKinematics as `sinew solve` runs it (us_per_frame);
+//   fusion:0 the same without the accelerometers (filter and splines only).
+// - BM_FusionFrame: one frame's calcKinematics + estimateAccelerations (with its diagnostics).
+// - BM_FusionSolve: estimateAccelerations alone at a realised frame; diagnostics:1 with the
+//   posterior variance and the rank, diagnostics:0 as trial kinematics runs it.
 // The trial is synthesised once, outside the timings. Run with --benchmark_format=json;
 // scripts/bench stores the JSON in results/bench/.
 #include "capture/accelerometers.h"
@@ -84,10 +84,12 @@ void BM_FusionSolve(benchmark::State& state) {
   calcKinematics(*s.model, ws, s.kinematics.q.row(k).transpose(),
                  s.kinematics.u.row(k).transpose());
   const Eigen::VectorXd udot = s.kinematics.udot.row(k).transpose(), r = readings(s, k);
+  FusionOptions options;
+  options.diagnostics = state.range(0) != 0;
   for (auto _ : state)
-    benchmark::DoNotOptimize(estimateAccelerations(*s.model, ws, r, udot, FusionOptions{}).udot);
+    benchmark::DoNotOptimize(estimateAccelerations(*s.model, ws, r, udot, options).udot);
 }
-BENCHMARK(BM_FusionSolve)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FusionSolve)->ArgName("diagnostics")->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace sinew
