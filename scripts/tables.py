@@ -162,14 +162,18 @@ def sto_writer_note(rows):
     if not out or not fmt:
         return
     values = out.get("values_per_frame", 0)
+    std, ours = (by.get(f"BM_WholebodyValueFormatting/formatter:{k}") for k in (0, 1))
+    compared = (f" (text::writeShortest, the characters of std::to_chars: "
+                f"{ours['us_per_frame']:.0f} against std::to_chars' {std['us_per_frame']:.0f} µs "
+                f"per frame for the values alone)" if std and ours else "")
     print(f"The ≤ 10 µs per frame target is missed: {values:.0f} values per frame (300 muscles' "
           f"activations and forces, a reserve and a torque per coordinate) cost "
-          f"{out['us_per_frame']:.0f} µs of CPU, of which {fmt['us_per_frame']:.0f} µs is "
-          f"std::to_chars' shortest round-trip formatting alone "
+          f"{out['us_per_frame']:.0f} µs of CPU, of which {fmt['us_per_frame']:.0f} µs is the "
+          f"shortest round-trip formatting{compared} "
           f"({1e3 * fmt['us_per_frame'] / max(values, 1):.0f} ns per value on this loaded VM); "
           f"the rest is the copy into the file. 10 µs would need about 12 ns per value; "
           f"Dragonbox (libfmt 9), timed by hand on this machine at about 21 ns per value, would "
-          f"still miss it.\n")
+          f"still miss it. See [speed_profile.md](speed_profile.md).\n")
 
 
 def live_note(rows, load, cpus):
