@@ -4,6 +4,9 @@
 
 #include "base/errors.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -12,6 +15,30 @@
 #include <utility>
 
 namespace sinew {
+
+namespace {
+
+/** The leading n x n block of H (lower triangle read, n = 2 or 4) replaced by its nearest
+ * positive semidefinite matrix, V max(Λ, 0) Vᵀ; nothing to do when it already is one. */
+void projectOnSemidefinite(Eigen::Matrix4d& H, int n) {
+  if (n == 2) {
+    const Eigen::Matrix2d S = H.topLeftCorner<2, 2>().selfadjointView<Eigen::Lower>();
+    if (S(0, 0) >= 0.0 && S(1, 1) >= 0.0 && S.determinant() >= 0.0) return;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es;
+    es.computeDirect(S);
+    const Eigen::Vector2d lambda = es.eigenvalues().cwiseMax(0.0);
+    H.topLeftCorner<2, 2>() =
+        es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
+    return;
+  }
+  const Eigen::Matrix4d S = H.selfadjointView<Eigen::Lower>();
+  if (Eigen::LLT<Eigen::Matrix4d>(S).info() == Eigen::Success) return;  // positive definite
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(S);
+  const Eigen::Vector4d lambda = es.eigenvalues().cwiseMax(0.0);
+  H = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
+}
+
+}  // namespace
 
 const char* toString(TranscriptionScheme scheme) {
   return scheme == TranscriptionScheme::Trapezoidal ? "trapezoidal" : "hermite-simpson";
@@ -532,6 +559,7 @@ void OptimalControlProblem::hessianValuesImpl(const ConstVecRef& x, double objFa
         H(iD, iD) += 2.0 * w * o.tendonForceRateWeight;
       }
       const int n = compliant ? 4 : 2;
+      if (m_hessianMode == HessianMode::ConvexBlocks) projectOnSemidefinite(H, n);
       for (int a = 0; a < n; ++a)
         for (int b = 0; b <= a; ++b) add(H(a, b));
     }

@@ -85,6 +85,24 @@ struct OptimalControlObjective {
   double total() const { return excitation + reserves + tendonForceRate + emg; }
 };
 
+/** What OptimalControlProblem's hessianValues gives. Every term of the Lagrangian outside the
+ * muscles' blocks (each muscle's variables at one point) is convex: the costs are squares and the
+ * torque rows and tendon-force defects are linear. The blocks carry the curvature of the
+ * activation dynamics (the tanh switch between τ_a and τ_d: about 10³ near the activation floor)
+ * and of the tendon equilibrium, weighted by multipliers of either sign, so the exact Hessian is
+ * indefinite at most iterates and Ipopt adds δI to the whole of it, refactorising, at nearly every
+ * iteration: its steps are then short and many. */
+enum class HessianMode {
+  Exact,
+  /** Each muscle's block at each point projected on the positive semidefinite matrices (its
+   * negative eigenvalues set to 0): the KKT matrix then has the inertia Ipopt wants without δI,
+   * for a step that is exact wherever the curvature is convex. Not the Lagrangian's Hessian:
+   * Newton then converges only linearly, so a solve ends with Exact. The problem, its
+   * optimality conditions and Ipopt's test of them are the same in both; the path, and so
+   * which of this nonconvex problem's neighbouring local optima it ends in, may differ. */
+  ConvexBlocks
+};
+
 class OptimalControlProblem : public Problem {
  public:
   /** points in increasing time (trapezoidal: every point a mesh node; Hermite-Simpson: an odd
@@ -94,6 +112,9 @@ class OptimalControlProblem : public Problem {
                         std::vector<CollocationPoint> points);
 
   const OptimalControlOptions& options() const { return m_options; }
+  /** Exact (the default) or ConvexBlocks, for the hessianValues calls that follow. */
+  void setHessianMode(HessianMode mode) { m_hessianMode = mode; }
+  HessianMode hessianMode() const { return m_hessianMode; }
   int numPoints() const { return static_cast<int>(m_points.size()); }
   int numMuscles() const { return m_nm; }
   int numCompliant() const { return m_nc; }
@@ -170,6 +191,7 @@ class OptimalControlProblem : public Problem {
   double torqueCoefficient(int p, int e) const;
 
   OptimalControlOptions m_options;
+  HessianMode m_hessianMode = HessianMode::Exact;
   TorqueRows m_torque;
   std::vector<CollocationPoint> m_points;
   int m_nm = 0, m_nc = 0, m_nres = 0, m_nr = 0;

@@ -219,6 +219,11 @@ OptimalControlTrialResult solveOptimalControl(const Model& model, const TrialKin
   const int nm = model.nm(), nu = model.nu();
   options.activation.validate();
   options.problem.validate(model);
+  if (!(options.convexHessianUntilBarrier >= 0.0))
+    throw InputError(
+        "optimal control: the barrier parameter ending the convexified Hessian must "
+        "be >= 0, got " +
+        std::to_string(options.convexHessianUntilBarrier));
   OptimalControlTrialResult out;
   const Eigen::VectorXd times = calcCollocationTimes(kin, options.meshInterval, options.scheme);
   const int P = static_cast<int>(times.size());
@@ -328,7 +333,7 @@ OptimalControlTrialResult solveOptimalControl(const Model& model, const TrialKin
   o.emgMask = so.emgMask;
   o.initialActivationFromExcitation = options.initialActivationFromExcitation;
   o.eliminateReserves = options.eliminateReserves;
-  const OptimalControlProblem problem(o, torqueRows, std::move(points));
+  OptimalControlProblem problem(o, torqueRows, std::move(points));
   if (options.passiveFiberForces)
     for (int i = 0; i < nm; ++i) {
       double worst = 0.0;
@@ -391,7 +396,18 @@ OptimalControlTrialResult solveOptimalControl(const Model& model, const TrialKin
   const std::unique_ptr<Optimizer> ipopt = makeOptimizer("ipopt");
   const auto solveStart = std::chrono::steady_clock::now();
   const std::clock_t cpuStart = std::clock();
-  out.solve = ipopt->solve(problem, x0, options.solve);
+  SolveOptions solve = options.solve;
+  const double convexUntil = options.convexHessianUntilBarrier;
+  // Ipopt's derivative checker compares the Hessian with differences: it gets the exact one
+  problem.setHessianMode(std::isinf(convexUntil) || options.solve.derivativeTest
+                             ? HessianMode::Exact
+                             : HessianMode::ConvexBlocks);
+  solve.onIteration = [&](const IterationReport& report) {
+    // Ipopt evaluates iteration k's Hessian before reporting k, so the switch acts from k + 1
+    if (report.barrier < convexUntil) problem.setHessianMode(HessianMode::Exact);
+    if (options.solve.onIteration) options.solve.onIteration(report);
+  };
+  out.solve = ipopt->solve(problem, x0, solve);
   out.solveCpuSeconds = static_cast<double>(std::clock() - cpuStart) / CLOCKS_PER_SEC;
   out.solveSeconds = elapsed(solveStart);
 

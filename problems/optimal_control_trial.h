@@ -38,6 +38,13 @@ struct OptimalControlRunOptions {
   double tendonForceRateWeight = 0.01;  ///< w_d
   bool initialActivationFromExcitation = false;
   bool eliminateReserves = true;  ///< OptimalControlOptions::eliminateReserves
+  /** Ipopt gets the convexified Hessian (HessianMode::ConvexBlocks) until its barrier parameter
+   * μ first falls below this, the exact one from the iteration after: the convexified steps go
+   * far without perturbing the Hessian, the exact ones converge fast near the optimum (walking
+   * trial: 56 iterations, where exact throughout takes 170 to 200; results/bench/
+   * optimal_control_profile.md). +inf: exact throughout (also whenever Ipopt's derivative
+   * checker runs); 0: convexified throughout (linear convergence, for comparisons only). */
+  double convexHessianUntilBarrier = 1e-6;
   /** Rows, reserves (strengths, bounds, weight W as w_r), activation bounds, EMG weight and mask,
    * as `sinew solve`'s problem; its muscle model is ignored (DeGrooteFregly2016 here). */
   StaticOptimizationOptions problem;

@@ -24,6 +24,7 @@
 #include "tests/support/expect_throw.h"
 
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include <cmath>
 #include <random>
@@ -182,6 +183,55 @@ TEST(OptimalControlProblem, DerivativesMatchCentralDifferencesAndStructure) {
   }
 }
 
+/** The dense symmetric Hessian from hessianValues' lower triangle. */
+Eigen::MatrixXd denseHessian(const Problem& problem, const Eigen::VectorXd& x, double objFactor,
+                             const Eigen::VectorXd& lambda) {
+  const SparsityPattern& hs = problem.hessianStructure();
+  Eigen::VectorXd hv(hs.size());
+  problem.hessianValues(x, objFactor, lambda, hv);
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(problem.numVariables(), problem.numVariables());
+  for (int k = 0; k < hs.size(); ++k) {
+    H(hs.rows[k], hs.cols[k]) += hv[k];
+    if (hs.rows[k] != hs.cols[k]) H(hs.cols[k], hs.rows[k]) += hv[k];
+  }
+  return H;
+}
+
+TEST(OptimalControlProblem, ConvexBlocksAreTheExactHessianWithoutItsNegativeCurvature) {
+  // Exact = Σ muscle blocks B + convex terms, ConvexBlocks = Σ P(B) + the same terms, P the
+  // projection on the semidefinite cone: so ConvexBlocks is semidefinite, Exact − ConvexBlocks
+  // = Σ (B − P(B)) is negative semidefinite, and a Lagrangian without constraint curvature
+  // (λ = 0: the costs alone, convex) is left as it is
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (TranscriptionScheme scheme :
+       {TranscriptionScheme::Trapezoidal, TranscriptionScheme::HermiteSimpson}) {
+    SCOPED_TRACE(toString(scheme));
+    OptimalControlProblem problem = smallProblem(scheme, true, false);
+    ASSERT_TRUE(problem.isEliminated(0));  // the reserves' blocks over muscles are in the sum
+    const Eigen::VectorXd x = interiorPoint(problem, rng);
+    Eigen::VectorXd lambda(problem.numConstraints());
+    for (int k = 0; k < lambda.size(); ++k) lambda[k] = 10.0 * normal(rng);
+    EXPECT_EQ(problem.hessianMode(), HessianMode::Exact);
+    const Eigen::MatrixXd exact = denseHessian(problem, x, 0.8, lambda);
+    const Eigen::MatrixXd costs =
+        denseHessian(problem, x, 0.8, Eigen::VectorXd::Zero(lambda.size()));
+    problem.setHessianMode(HessianMode::ConvexBlocks);
+    const Eigen::MatrixXd convex = denseHessian(problem, x, 0.8, lambda);
+    const double scale = exact.cwiseAbs().maxCoeff();
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es;
+    EXPECT_LT(es.compute(exact).eigenvalues().minCoeff(), -1e-3 * scale)
+        << "the exact Hessian must be indefinite here for the test to mean anything";
+    EXPECT_GT(es.compute(convex).eigenvalues().minCoeff(), -1e-12 * scale);
+    EXPECT_LT(es.compute(exact - convex).eigenvalues().maxCoeff(), 1e-12 * scale);
+    EXPECT_GT((exact - convex).cwiseAbs().maxCoeff(), 1e-3 * scale);
+    EXPECT_LT((denseHessian(problem, x, 0.8, Eigen::VectorXd::Zero(lambda.size())) - costs)
+                  .cwiseAbs()
+                  .maxCoeff(),
+              1e-12 * costs.cwiseAbs().maxCoeff());
+  }
+}
+
 TEST(OptimalControlProblem, EliminatesAReserveOnlyWhereItsDenseBlockIsNoLargerThanItsRow) {
   // six muscles: row 0 crosses all six (the elimination would add 15 muscle pairs to the
   // Hessian for the 7 Jacobian entries and 1 diagonal it removes: kept), row 1 crosses muscles
@@ -309,6 +359,35 @@ TEST(OptimalControl, CompliantTendonsSolveWithTheEquilibriumMet) {
   }
 }
 
+TEST(OptimalControl, StartingWithTheConvexifiedHessianEndsAtAnOptimumOfTheSameProblem) {
+  // the convexified Hessian only changes Ipopt's path, not the problem: its result passes
+  // Ipopt's optimality test (which uses no Hessian) to 1e-9 like the exact Hessian's throughout,
+  // in no more iterations. The problem is not convex (the activation dynamics' switch), and the
+  // two paths end in neighbouring local optima: objectives 2.4e-4 apart, activations 0.02 (the
+  // walking trial's: 4e-7 apart), so they are compared to 1e-3 and 0.05
+  const auto model = loadModel("arm2_6m");
+  const TrialKinematics kin = armMotion(*model, 0.4);
+  OptimalControlRunOptions o;
+  o.tendon = TendonCompliance::Compliant;
+  o.solve.tolerance = 1e-9;
+  std::vector<double> barriers;
+  o.solve.onIteration = [&](const IterationReport& r) { barriers.push_back(r.barrier); };
+  const OptimalControlTrialResult convexStart = solveOptimalControl(*model, kin, o);
+  EXPECT_FALSE(barriers.empty()) << "the caller's progress callback is still called";
+  o.convexHessianUntilBarrier = std::numeric_limits<double>::infinity();
+  const OptimalControlTrialResult exact = solveOptimalControl(*model, kin, o);
+  ASSERT_EQ(convexStart.solve.status, Status::Solved) << convexStart.solve.message;
+  ASSERT_EQ(exact.solve.status, Status::Solved) << exact.solve.message;
+  EXPECT_NEAR(convexStart.objective.total(), exact.objective.total(),
+              1e-3 * exact.objective.total());
+  EXPECT_LT((convexStart.activation - exact.activation).lpNorm<Eigen::Infinity>(), 0.05);
+  EXPECT_LT(convexStart.maxTorqueResidual, 1e-6);
+  EXPECT_LT(convexStart.maxEquilibriumResidual, 1e-6);
+  EXPECT_LE(convexStart.solve.iterations, exact.solve.iterations);
+  o.convexHessianUntilBarrier = -1.0;
+  EXPECT_THROW(solveOptimalControl(*model, kin, o), InputError);
+}
+
 TEST(OptimalControl, EliminatingTheReservesKeepsTheOptimum) {
   // the arm's two reserves are free and alone on their rows: defined by the rows, or variables
   // with the rows as constraints, the optimum is the same (to Ipopt's tolerance, 1e-9 here)
@@ -318,6 +397,9 @@ TEST(OptimalControl, EliminatingTheReservesKeepsTheOptimum) {
   o.tendon = TendonCompliance::Compliant;
   o.problem.reserveWeight = 0.05;  // cheap reserves, so they carry part of the torque
   o.solve.tolerance = 1e-9;
+  // the exact Hessian throughout: the convexified one's path is less alike between the two
+  // formulations and ends in different neighbouring local optima (0.4 % apart here)
+  o.convexHessianUntilBarrier = std::numeric_limits<double>::infinity();
   const OptimalControlTrialResult eliminated = solveOptimalControl(*model, kin, o);
   o.eliminateReserves = false;
   const OptimalControlTrialResult kept = solveOptimalControl(*model, kin, o);
