@@ -1,9 +1,10 @@
 // moment_arms.cpp: see moment_arms.h for the formula. Per pose, each path is first resolved into
 // nodes: its active points (a ConditionalPathPoint outside its range is skipped; a MovingPathPoint
-// is placed by its functions) and, for each wrap that engages, two tangent points fixed on the
-// wrap object's segment joined by a geodesic arc. The wrapped path is locally shortest, so by the
-// envelope theorem its length changes with the pose as if the tangent points were fixed on the
-// wrap body and the arc were rigid: the arc adds length but no force.
+// is placed by its functions) and, for each wrap that engages, two tangent points on the wrap
+// object's segment joined by an arc over its surface, placed as OpenSim places them. OpenSim's
+// wrapped paths are not shortest paths, so the length's change with the pose comes from the
+// wrap's exact length gradient at the segment's two ends (model/wrap_path.h), the reaction on
+// the wrap body at the same points.
 #include "model/moment_arms.h"
 
 #include "base/errors.h"
@@ -13,6 +14,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 
 namespace sinew {
@@ -21,10 +23,20 @@ namespace {
 struct Node {
   Eigen::Vector3d p;  // ground
   int segment = -1;
-  int point = -1;           // index into Muscles::points, -1 for a wrap tangent point
-  int local = 0;            // local index of the path point at or before this node
-  double arcToNext = -1.0;  // >= 0: the next node is reached along a wrap arc of this length
+  int point = -1;              // index into Muscles::points, -1 for a wrap tangent point
+  int local = 0;               // local index of the path point at or before this node
+  int wrap = -1;               // a wrap tangent point: which of the muscle's wraps placed it
+  bool gradientPiece = false;  // its straight parts are in that wrap's length gradient
   Eigen::Vector3d f = Eigen::Vector3d::Zero();  // force per unit tension
+};
+
+/** A wrap placed on the path: its result on the segment a -> b (ground) it was computed on. */
+struct Placed {
+  bool on = false;
+  WrapPath path;
+  Eigen::Matrix3d R_GW = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  int segment = -1;
 };
 
 bool isDescendant(const std::vector<int>& parent, int segment, int ancestor) {
@@ -51,7 +63,8 @@ void calcMuscleKinematics(const Model& model, Workspace& ws) {
         ws.R_GB[pp.segment] * pathPointLocation(model, pp, ws.q) + ws.p_GB[pp.segment];
   }
   ws.pointForces.setZero();
-  static thread_local std::vector<Node> nodes;  // reused: no allocation per call
+  static thread_local std::vector<Node> nodes, reactions;  // reused: no allocation per call
+  static thread_local std::vector<Placed> placed;
   for (int i = 0; i < m.size(); ++i) {
     // active points
     nodes.clear();
@@ -75,77 +88,138 @@ void calcMuscleKinematics(const Model& model, Workspace& ws) {
       throw InputError("muscle '" + m.names[i] +
                        "': fewer than 2 path points are active at this pose");
     }
-    // wraps, in order: each engages on the segment of its range that it lengthens least
-    for (int w = hasWraps ? m.wrapStart[i] : 0; hasWraps && w < m.wrapStart[i + 1]; ++w) {
-      const PathWrap& pw = m.wraps[w];
-      const WrapObject& obj = model.wrapObjects()[pw.object];
-      const Eigen::Matrix3d R_GW = ws.R_GB[obj.segment] * obj.frame.rotation;
-      const Eigen::Vector3d p_GW = ws.R_GB[obj.segment] * obj.frame.position + ws.p_GB[obj.segment];
-      const int last = pw.last < 0 ? m.pathStart[i + 1] - m.pathStart[i] - 1 : pw.last;
-      int bestAt = -1;
-      double bestIncrease = INFINITY;
-      WrapPath best;
+    // wraps as OpenSim's GeometryPath::applyWrapObjects applies them: each in turn over the
+    // segments of its range in the current path (other wraps' tangent points included, never
+    // along an arc), taking the first segment the straight line cuts ("mandatory") or else the
+    // one it lengthens least; with several wraps the pass repeats (each wrap taken out and
+    // placed again on the path the others leave) until the length moves less than 0.5 mm, at
+    // most 8 passes, the first two swapped after a first pass where the first missed and the
+    // second had an end inside
+    const int w0 = hasWraps ? m.wrapStart[i] : 0, nw = hasWraps ? m.wrapStart[i + 1] - w0 : 0;
+    placed.assign(nw, Placed());
+    const auto pathLength = [&] {
+      double L = 0.0;
       for (size_t k = 0; k + 1 < nodes.size(); ++k) {
-        if (nodes[k].arcToNext >= 0) continue;  // already wrapped
-        if (nodes[k].local < pw.first || nodes[k + 1].local > last) continue;
-        const Eigen::Vector3d a = R_GW.transpose() * (nodes[k].p - p_GW);
-        const Eigen::Vector3d b = R_GW.transpose() * (nodes[k + 1].p - p_GW);
-        const WrapPath r = calcWrapPath(obj, a, b);
-        if (r.failed) {
-          throw InputError("muscle '" + m.names[i] + "': the path over " + obj.name +
-                           " did not converge at this pose");
-        }
-        if (!r.wrapped) continue;
-        const double increase = r.length - (b - a).norm();
-        if (increase < bestIncrease) {
-          bestIncrease = increase;
-          bestAt = static_cast<int>(k);
-          best = r;
-        }
+        const bool arc = nodes[k].wrap >= 0 && nodes[k + 1].wrap == nodes[k].wrap;
+        L += arc ? placed[nodes[k].wrap].path.arc : (nodes[k + 1].p - nodes[k].p).norm();
       }
-      if (bestAt < 0) continue;
-      Node t1, t2;
-      t1.segment = t2.segment = obj.segment;
-      t1.local = t2.local = nodes[bestAt].local;
-      if (best.gradientForm) {
-        // the segment as a whole: the length's gradient acts on its ends, the reaction on the
-        // wrap body at the same points
-        Node& a = nodes[bestAt];
-        Node& b = nodes[bestAt + 1];
-        a.arcToNext = best.length;
-        a.f -= R_GW * best.grad1;
-        b.f -= R_GW * best.grad2;
-        t1.p = a.p;
-        t2.p = b.p;
-        t1.f = R_GW * best.grad1;
-        t2.f = R_GW * best.grad2;
-        t1.arcToNext = t2.arcToNext = 0.0;
-      } else {
+      return L;
+    };
+    int order[2] = {0, 1};
+    double lastLength = INFINITY;
+    for (int pass = 0; pass < (nw < 2 ? 1 : 8) && nw > 0; ++pass) {
+      int outcome[2] = {0, 0};  // 1: an end inside, 2: wrapped (of the last segment tried)
+      for (int slot = 0; slot < nw; ++slot) {
+        const int wi = slot < 2 ? order[slot] : slot;
+        const PathWrap& pw = m.wraps[w0 + wi];
+        const WrapObject& obj = model.wrapObjects()[pw.object];
+        nodes.erase(
+            std::remove_if(nodes.begin(), nodes.end(), [&](const Node& n) { return n.wrap == wi; }),
+            nodes.end());
+        placed[wi].on = false;
+        const Eigen::Matrix3d R_GW = ws.R_GB[obj.segment] * obj.frame.rotation;
+        const Eigen::Vector3d p_GW =
+            ws.R_GB[obj.segment] * obj.frame.position + ws.p_GB[obj.segment];
+        const int last = pw.last < 0 ? m.pathStart[i + 1] - m.pathStart[i] - 1 : pw.last;
+        int start = -1, end = -1;
+        for (size_t k = 0; k < nodes.size(); ++k) {
+          if (nodes[k].point < 0 || nodes[k].local < pw.first || nodes[k].local > last) continue;
+          if (start < 0) start = static_cast<int>(k);
+          end = static_cast<int>(k);
+        }
+        int bestAt = -1;
+        double bestIncrease = INFINITY;
+        WrapPath best;
+        for (int k = start; k >= 0 && k < end; ++k) {
+          if (nodes[k].wrap >= 0 && nodes[k + 1].wrap == nodes[k].wrap) continue;  // an arc
+          const Eigen::Vector3d a = R_GW.transpose() * (nodes[k].p - p_GW);
+          const Eigen::Vector3d b = R_GW.transpose() * (nodes[k + 1].p - p_GW);
+          const WrapPath r = calcWrapPath(obj, a, b);
+          if (slot < 2) outcome[slot] = r.wrapped ? 2 : r.inside ? 1 : 0;
+          if (!r.wrapped) continue;
+          const double increase = r.length - (b - a).norm();
+          if (r.mandatory || increase < bestIncrease) {
+            bestIncrease = increase;
+            bestAt = k;
+            best = r;
+          }
+          if (r.mandatory) break;
+        }
+        if (bestAt < 0) continue;
+        Placed& pl = placed[wi];
+        pl.on = true;
+        pl.path = best;
+        pl.R_GW = R_GW;
+        pl.segment = obj.segment;
+        pl.a = nodes[bestAt].p;
+        pl.b = nodes[bestAt + 1].p;
+        Node t1, t2;
+        t1.segment = t2.segment = obj.segment;
+        t1.local = t2.local = nodes[bestAt].local;
+        t1.wrap = t2.wrap = wi;
         t1.p = R_GW * best.t1 + p_GW;
         t2.p = R_GW * best.t2 + p_GW;
-        t1.arcToNext = best.arc;
+        nodes.insert(nodes.begin() + bestAt + 1, {t1, t2});
+        hasTangents = true;
       }
-      nodes.insert(nodes.begin() + bestAt + 1, {t1, t2});
-      hasTangents = true;
+      if (nw < 2) break;
+      const double L = pathLength();
+      if (std::abs(L - lastLength) < 0.0005) break;
+      lastLength = L;
+      if (pass == 0 && outcome[0] == 0 && outcome[1] == 1) {
+        order[0] = 1;
+        order[1] = 0;
+        nodes.erase(
+            std::remove_if(nodes.begin(), nodes.end(), [&](const Node& n) { return n.wrap == 0; }),
+            nodes.end());
+        placed[0].on = false;
+      }
     }
-    // length and forces per unit tension
+    // length: OpenSim's sum over the final path; forces per unit tension: a wrap whose
+    // neighbours are still the ends it was computed between pulls them by its length's exact
+    // gradient (its reaction on the wrap body at the same points); straight parts elsewhere
+    // pull their nodes along themselves (a tangent point fixed on its wrap body, as OpenSim
+    // takes it)
     double length = 0.0;
+    reactions.clear();
     for (size_t k = 0; k + 1 < nodes.size(); ++k) {
-      if (nodes[k].arcToNext >= 0) {
-        length += nodes[k].arcToNext;
+      Node& n = nodes[k];
+      if (n.wrap >= 0 && nodes[k + 1].wrap == n.wrap) {
+        const Placed& pl = placed[n.wrap];
+        length += pl.path.arc;
+        if (k >= 1 && k + 2 < nodes.size() && (nodes[k - 1].p - pl.a).norm() == 0.0 &&
+            (nodes[k + 2].p - pl.b).norm() == 0.0) {
+          const Eigen::Vector3d g1 = pl.R_GW * pl.path.grad1, g2 = pl.R_GW * pl.path.grad2;
+          nodes[k - 1].f -= g1;
+          nodes[k + 2].f -= g2;
+          Node r1, r2;
+          r1.segment = r2.segment = pl.segment;
+          r1.p = pl.a;
+          r2.p = pl.b;
+          r1.f = g1;
+          r2.f = g2;
+          reactions.push_back(r1);
+          reactions.push_back(r2);
+          n.gradientPiece = nodes[k + 1].gradientPiece = true;
+        }
         continue;
       }
-      const Eigen::Vector3d d = nodes[k + 1].p - nodes[k].p;
+      const Eigen::Vector3d d = nodes[k + 1].p - n.p;
       const double len = d.norm();
       if (!(len > 1e-12)) {
         throw InputError("muscle '" + m.names[i] + "': path nodes " + std::to_string(k + 1) +
                          " and " + std::to_string(k + 2) + " coincide at this pose");
       }
-      const Eigen::Vector3d e = d / len;
-      nodes[k].f += e;
-      nodes[k + 1].f -= e;
       length += len;
     }
+    for (size_t k = 0; k + 1 < nodes.size(); ++k) {
+      if (nodes[k].wrap >= 0 && nodes[k + 1].wrap == nodes[k].wrap) continue;
+      if (nodes[k].gradientPiece || nodes[k + 1].gradientPiece) continue;  // in the gradient
+      const Eigen::Vector3d e = (nodes[k + 1].p - nodes[k].p).normalized();
+      nodes[k].f += e;
+      nodes[k + 1].f -= e;
+    }
+    for (const Node& r : reactions) nodes.push_back(r);
     for (const Node& n : nodes)
       if (n.point >= 0) ws.pointForces.col(n.point) = n.f;
     ws.muscleLength[i] = length;

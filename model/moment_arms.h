@@ -6,9 +6,10 @@
 // with (ω_j, v_j) the hinge column of j at its body origin o_j. Analytic, O(points × crossings).
 // OpenSim paths (osim_reader.h): an inactive ConditionalPathPoint is skipped; a MovingPathPoint
 // adds its own motion f_P · R_GB ∂p_B/∂q_j (its location taken at the coordinate clamped to its
-// range, as OpenSim does: path_force.h); an engaged wrap (model/wrap_path.h) inserts two tangent
-// points fixed on the wrap's segment, joined by a geodesic arc (cylinder, sphere), or applies the
-// exact gradient of the wrapped segment's length at its two ends (ellipsoid). Along a coupling q_d = f(q_i) (model/coupling.h)
+// range, as OpenSim does: path_force.h); an engaged wrap (model/wrap_path.h, placed as OpenSim's
+// GeometryPath places it) inserts two tangent points on the wrap's segment joined by OpenSim's
+// arc, and applies the exact gradient of the wrapped segment's length at its two ends (the
+// reaction on the wrap body). Along a coupling q_d = f(q_i) (model/coupling.h)
 // the moment arms are those of the constrained path: r_i + f'·r_d on the independent coordinate
 // (which every muscle crossing the dependent one crosses) and 0 on the dependent one.
 #pragma once

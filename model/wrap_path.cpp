@@ -1,10 +1,16 @@
-// wrap_path.cpp: see wrap_path.h. Cylinder and sphere in closed form (the geodesic is a helix
-// and a great circle: the path is the shortest one around a circle in the plane that unrolls or
-// contains it); the ellipsoid by model/ellipsoid_wrap.h, started from the sphere the ellipsoid
-// scales to.
+// wrap_path.cpp: see wrap_path.h. Each shape follows the construction of OpenSim 4.3's
+// WrapCylinder::wrapLine/_make_spiral_path, WrapSphere::wrapLine and WrapEllipsoid::wrapLine
+// (hybrid method)/calcTangentPoint/CalcDistanceOnEllipsoid, with Eberly's closest point on an
+// ellipse/ellipsoid (Graphics Gems IV) as OpenSim uses it; written for sinew, step by step where
+// a step decides the result (thresholds, sample counts, which candidate is taken). One
+// deliberate difference: OpenSim finds the ellipsoid's tangent points by a damped Gauss-Newton
+// iteration stopped at a residual of 1e-4; here the same point (the plane, the ellipsoid and
+// the polar plane of the end point meet there) comes in closed form, the root nearer OpenSim's
+// starting point. Everything is written once over a scalar type and evaluated with forward-mode
+// derivatives in the six coordinates of p1 and p2; the branches are taken on the values.
 #include "model/wrap_path.h"
 
-#include "model/ellipsoid_wrap.h"
+#include <unsupported/Eigen/AutoDiff>
 
 #include <Eigen/Geometry>
 
@@ -14,147 +20,647 @@
 namespace sinew {
 namespace {
 
-double wrapAngle(double a) {
-  a = std::fmod(a, 2 * M_PI);
-  return a < 0 ? a + 2 * M_PI : a;
+using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, 6, 1>>;
+template <class T>
+using V3 = Eigen::Matrix<T, 3, 1>;
+
+inline double val(double x) { return x; }
+inline double val(const AD& x) { return x.value(); }
+
+// OpenSim's SimmMacros: ROUNDOFF_ERROR and DSIGN (0 counts as positive)
+constexpr double kRoundoff = 2e-13;
+inline int dsign(double x) { return x >= 0.0 ? 1 : -1; }
+
+template <class T>
+V3<T> normalizedOrZero(const V3<T>& v) {
+  const T n = v.norm();
+  return val(n) > 0 ? V3<T>(v / n) : V3<T>(V3<T>::Zero());
 }
 
-/** Shortest path from a to b (2D, |a|, |b| > R) around the circle of radius R, in the direction
- * whose arc midpoint (at angle thetaMid) passes `allowed`. Returns false when neither direction
- * is allowed. */
-template <class Allowed>
-bool circleWrap(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double R, Allowed allowed,
-                double& theta1, double& theta2, double& sweep, double& L1, double& L2,
-                double& thetaMid) {
-  const double ra = a.norm(), rb = b.norm();
-  const double alphaA = std::acos(R / ra), alphaB = std::acos(R / rb);
-  const double phiA = std::atan2(a.y(), a.x()), phiB = std::atan2(b.y(), b.x());
-  L1 = std::sqrt(ra * ra - R * R);
-  L2 = std::sqrt(rb * rb - R * R);
-  bool found = false;
-  double best = INFINITY;
-  for (int dir : {1, -1}) {  // counter-clockwise, clockwise
-    const double t1 = phiA + dir * alphaA, t2 = phiB - dir * alphaB;
-    const double d = wrapAngle(dir * (t2 - t1));
-    const double mid = t1 + dir * 0.5 * d;
-    if (!allowed(Eigen::Vector2d(std::cos(mid), std::sin(mid)))) continue;
-    if (R * d < best) {
-      best = R * d;
-      theta1 = t1;
-      theta2 = t2;
-      sweep = d;
-      thetaMid = mid;
-      found = true;
+template <class T>
+struct Result {
+  bool wrapped = false, mandatory = false, inside = false;
+  V3<T> r1, r2;
+  T arc = T(0.0);
+};
+
+// ---------------------------------------------------------------------------------------------
+// Closest points (Eberly): the point x on the ellipse (x/a)² + (y/b)² = 1 closest to (u, v) is
+// x = a²u/(t+a²), y = b²v/(t+b²) with t the root of P²Q² − a²u²Q² − b²v²P² (P = t+a², Q = t+b²),
+// by Newton from 0 inside, from max(a, b)·|(u, v)| outside; points on an axis are closed forms.
+
+template <class T>
+void closestOnEllipse(double a, double b, const T& u, const T& v, T& x, T& y) {
+  using std::abs;
+  using std::sqrt;
+  const bool nearX = std::abs(val(u)) <= kRoundoff, nearY = std::abs(val(v)) <= kRoundoff;
+  const double a2 = a * a, b2 = b * b;
+  if (nearX && nearY) {
+    if (a < b) {
+      x = T(val(u) < 0 ? -a : a);
+      y = v;
+    } else {
+      x = u;
+      y = T(val(v) < 0 ? -b : b);
+    }
+    return;
+  }
+  if (nearX) {
+    if (a >= b || std::abs(val(v)) >= b - a2 / b) {
+      x = u;
+      y = T(val(v) >= 0 ? b : -b);
+    } else {
+      y = b2 * v / (b2 - a2);
+      x = a * sqrt(abs(1.0 - (y / b) * (y / b)));
+    }
+    return;
+  }
+  if (nearY) {
+    if (b >= a || std::abs(val(u)) >= a - b2 / a) {
+      x = T(val(u) >= 0 ? a : -a);
+      y = v;
+    } else {
+      x = a2 * u / (a2 - b2);
+      y = b * sqrt(abs(1.0 - (x / a) * (x / a)));
+    }
+    return;
+  }
+  const T a2u2 = a2 * u * u, b2v2 = b2 * v * v;
+  T t = val((u / a) * (u / a) + (v / b) * (v / b)) < 1.0 ? T(0.0)
+                                                         : T(std::max(a, b) * sqrt(u * u + v * v));
+  T P = t + a2, Q = t + b2;
+  for (int i = 0; i < 64; ++i) {
+    P = t + a2;
+    Q = t + b2;
+    const T f = P * P * Q * Q - a2u2 * Q * Q - b2v2 * P * P;
+    if (std::abs(val(f)) < 1e-9) break;
+    t -= f / (2.0 * (P * Q * (P + Q) - a2u2 * Q - b2v2 * P));
+  }
+  x = a2 * u / P;
+  y = b2 * v / Q;
+}
+
+/** The point of the ellipsoid with semi-axes `a` closest to `p`; `axis` >= 0 reduces it to the
+ * ellipse in the plane where that coordinate is p's (OpenSim passes it when p lies in that
+ * coordinate plane), -1 lets a coordinate within round-off of 0 choose it (the narrowest such
+ * cross-section when several do). */
+template <class T>
+V3<T> closestOnEllipsoid(const Eigen::Vector3d& a, const V3<T>& p, int axis) {
+  using std::sqrt;
+  if (axis < 0) {
+    double narrowest = INFINITY;
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(val(p[i])) > kRoundoff) continue;
+      const double sum = a.sum() - a[i];
+      if (sum < narrowest) {
+        narrowest = sum;
+        axis = i;
+      }
     }
   }
-  return found;
+  V3<T> x = p;
+  if (axis == 0) {
+    closestOnEllipse(a[1], a[2], p[1], p[2], x[1], x[2]);
+    return x;
+  }
+  if (axis == 1) {
+    closestOnEllipse(a[2], a[0], p[2], p[0], x[2], x[0]);
+    return x;
+  }
+  if (axis == 2) {
+    closestOnEllipse(a[0], a[1], p[0], p[1], x[0], x[1]);
+    return x;
+  }
+  const Eigen::Vector3d a2 = a.cwiseProduct(a);
+  const T a2u2 = a2[0] * p[0] * p[0], b2v2 = a2[1] * p[1] * p[1], c2w2 = a2[2] * p[2] * p[2];
+  T t = val(p.cwiseQuotient(a.cast<T>()).squaredNorm()) < 1.0 ? T(0.0) : T(a.maxCoeff() * p.norm());
+  for (int i = 0; i < 64; ++i) {
+    const T P = t + a2[0], Q = t + a2[1], R = t + a2[2];
+    const T f =
+        P * P * Q * Q * R * R - a2u2 * Q * Q * R * R - b2v2 * P * P * R * R - c2w2 * P * P * Q * Q;
+    if (std::abs(val(f)) < 1e-9 || i == 63) {
+      x << a2[0] * p[0] / P, a2[1] * p[1] / Q, a2[2] * p[2] / R;
+      return x;
+    }
+    const T fp = 2.0 * (P * Q * R * (Q * R + P * R + P * Q) - a2u2 * Q * R * (Q + R) -
+                        b2v2 * P * R * (P + R) - c2w2 * P * Q * (P + Q));
+    t -= f / fp;
+  }
+  return x;
 }
 
-/** Closest point to the origin on the segment a-b. */
-Eigen::Vector3d closestToOrigin(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  const Eigen::Vector3d d = b - a;
-  const double dd = d.squaredNorm();
-  const double t = dd > 0 ? std::clamp(-a.dot(d) / dd, 0.0, 1.0) : 0.0;
-  return a + t * d;
+// ---------------------------------------------------------------------------------------------
+// Ellipsoid (WrapEllipsoid::wrapLine, hybrid method). Coordinates are scaled by 3/(a+b+c) as
+// OpenSim scales them, since its thresholds are in those units.
+
+constexpr double kMuBlendMin = 0.7073;  // below: the fan alone
+constexpr double kMuBlendMax = 0.9;     // above: the axial ("Frans") point alone
+constexpr int kFanSamples = 300;
+constexpr double kSvBoundaryBlend = 0.3;
+constexpr double kSegment = 0.001;  // m, OpenSim's desiredSegLength over the ellipsoid
+
+/** The point of the ellipse cut by the plane n·x + n4 = 0 where a line from p (in the plane)
+ * touches it: also on the polar plane (p/a²)·x = 1; of the two, the one nearer `start`. */
+template <class T>
+V3<T> tangentInPlane(const Eigen::Vector3d& a, const V3<T>& p, const V3<T>& n, const T& n4,
+                     const Eigen::Vector3d& start) {
+  using std::sqrt;
+  const V3<T> g = p.cwiseQuotient(a.cwiseProduct(a).cast<T>());
+  const V3<T> d = n.cross(g);
+  // a point of both planes: x0 = α n + β g with n·x0 = −n4, g·x0 = 1
+  const T nn = n.dot(n), ng = n.dot(g), gg = g.dot(g), det = nn * gg - ng * ng;
+  const T alpha = (-n4 * gg - ng) / det, beta = (nn + n4 * ng) / det;
+  const V3<T> x0 = alpha * n + beta * g;
+  const V3<T> xa = x0.cwiseQuotient(a.cast<T>()), da = d.cwiseQuotient(a.cast<T>());
+  const T A = da.squaredNorm(), B = 2.0 * xa.dot(da), C = xa.squaredNorm() - 1.0;
+  const T disc = B * B - 4.0 * A * C;
+  const T root = val(disc) > 0.0 ? T(sqrt(disc)) : T(0.0);
+  const V3<T> xp = x0 + ((-B + root) / (2.0 * A)) * d, xm = x0 + ((-B - root) / (2.0 * A)) * d;
+  const Eigen::Vector3d vp(val(xp[0]), val(xp[1]), val(xp[2])),
+      vm(val(xm[0]), val(xm[1]), val(xm[2]));
+  return (vp - start).squaredNorm() <= (vm - start).squaredNorm() ? xp : xm;
 }
 
-/** The path from p1 to p2 over the sphere of radius R at the origin (OpenSim's engagement rules,
- * see wrapSegment); `mid`, when given, receives the arc's midpoint. */
-WrapPath sphereWrap(const Eigen::Vector3d& p1, const Eigen::Vector3d& p2, double R, int axis,
-                    int sign, Eigen::Vector3d* mid) {
-  WrapPath out;
-  if (p1.norm() <= R || p2.norm() <= R) return out;
-  const bool constrained = axis >= 0;
-  const Eigen::Vector3d c = closestToOrigin(p1, p2);
-  if (c.norm() >= R && (!constrained || sign * c[axis] >= 0)) return out;
-  // the geodesic is a great circle in the plane of the centre, p1 and p2
-  const Eigen::Vector3d u = p1.normalized();
-  Eigen::Vector3d n = p1.cross(p2);
-  if (n.norm() < 1e-12 * p1.norm() * p2.norm()) n = u.unitOrthogonal();
-  const Eigen::Vector3d v = n.normalized().cross(u);
-  const Eigen::Vector2d a(p1.norm(), 0.0), b(p2.dot(u), p2.dot(v));
-  auto allowed = [&](const Eigen::Vector2d& m) {
-    return !constrained || sign * (m.x() * u + m.y() * v)[axis] >= 0;
-  };
-  double th1, th2, sweep, L1, L2, thMid;
-  if (!circleWrap(a, b, R, allowed, th1, th2, sweep, L1, L2, thMid)) return out;
-  out.t1 = R * (std::cos(th1) * u + std::sin(th1) * v);
-  out.t2 = R * (std::cos(th2) * u + std::sin(th2) * v);
-  out.arc = R * sweep;
-  out.wrapped = true;
-  if (mid) *mid = R * (std::cos(thMid) * u + std::sin(thMid) * v);
+/** CalcDistanceOnEllipsoid: the polyline r1 -> r2 over the ellipse in the plane (vs, vs4),
+ * int(|r1 − r2| / 1 mm) chords (at most 499), its points where rays from a0 (the plane's
+ * crossing of the coordinate axis most normal to it) at equal angle steps meet the surface. */
+template <class T>
+T chordSumOnEllipsoid(const Eigen::Vector3d& a, double factor, const V3<T>& r1, const V3<T>& r2,
+                      const V3<T>& vs, const T& vs4, bool farSide, V3<T>* first, V3<T>* last,
+                      int* interior) {
+  using std::acos;
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  const T chord = (r1 - r2).norm();
+  if (interior) *interior = 0;
+  if (val(chord) / factor < kSegment) return chord;
+  const int n = std::min(static_cast<int>(val(chord) / factor / kSegment), 499);
+  if (interior) *interior = n - 1;
+  int imax = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::abs(val(vs[i])) > std::abs(val(vs[imax]))) imax = i;
+  V3<T> a0 = V3<T>::Zero();
+  a0[imax] = -vs4 / vs[imax];
+  const V3<T> ar1 = (r1 - a0).normalized(), ar2 = (r2 - a0).normalized();
+  const T dot = ar1.dot(ar2);
+  const T phi0 = acos(val(dot) > 1.0 ? T(1.0) : val(dot) < -1.0 ? T(-1.0) : dot);
+  const T dphi = farSide ? T(-(2 * M_PI - phi0) / double(n)) : T(phi0 / double(n));
+  const V3<T> vsz = ar1.cross(ar2).normalized();
+  const V3<T> vsy = vsz.cross(ar1);
+  const V3<T> f2 = a0.cwiseQuotient(a.cast<T>());
+  const T cc = f2.squaredNorm() - 1.0;
+  T length = T(0.0);
+  V3<T> prev = r1;
+  for (int i = 0; i + 1 < n; ++i) {
+    const T phi = double(i + 1) * dphi;
+    const V3<T> r = cos(phi) * ar1 + sin(phi) * vsy;
+    const V3<T> f1 = r.cwiseQuotient(a.cast<T>());
+    const T aa = f1.squaredNorm(), bb = 2.0 * f1.dot(f2);
+    const V3<T> s = a0 + ((-bb + sqrt(bb * bb - 4.0 * aa * cc)) / (2.0 * aa)) * r;
+    if (i == 0 && first) *first = s;
+    if (i + 2 == n && last) *last = s;
+    length += (s - prev).norm();
+    prev = s;
+  }
+  return length + (r2 - prev).norm();
+}
+
+template <class T>
+Result<T> ellipsoidWrap(const WrapObject& w, const V3<T>& P1, const V3<T>& P2) {
+  using std::sqrt;
+  Result<T> out;
+  const double factor = 3.0 / w.dimensions.sum();
+  const Eigen::Vector3d a = w.dimensions * factor;
+  const V3<T> p1 = P1 * factor, p2 = P2 * factor;
+  const double p1e = val(p1.cwiseQuotient(a.cast<T>()).squaredNorm()) - 1.0;
+  const double p2e = val(p2.cwiseQuotient(a.cast<T>()).squaredNorm()) - 1.0;
+  if (p1e < -0.0001 || p2e < -0.0001) {
+    out.inside = true;
+    return out;
+  }
+  const V3<T> p1p2 = p1 - p2;
+  if (std::abs(val(p1.normalized().dot(p2.normalized())) - 1.0) < 0.0001) return out;
+  // the straight line must cut the ellipsoid between p1 and p2
+  const V3<T> f1 = p1p2.cwiseQuotient(a.cast<T>()), f2 = p2.cwiseQuotient(a.cast<T>());
+  const T aa = f1.squaredNorm(), bb = 2.0 * f1.dot(f2), cc = f2.squaredNorm() - 1.0;
+  const T disc = bb * bb - 4.0 * aa * cc;
+  if (val(disc) < 0.0) return out;
+  const T l1 = (-bb + sqrt(disc)) / (2.0 * aa), l2 = (-bb - sqrt(disc)) / (2.0 * aa);
+  if (!(0.0 < val(l1) && val(l1) < 1.0) || !(0.0 < val(l2) && val(l2) < 1.0)) return out;
+  const V3<T> r1 = p2 + l1 * p1p2, r2 = p2 + l2 * p1p2, r1r2 = r2 - r1;
+
+  // c1, the surface point that fixes the wrapping plane: the axial point where the line crosses
+  // the coordinate plane most normal to it (closest surface point in that plane), the fan (the
+  // mean direction from the chord's points to their closest surface points), or a blend
+  V3<T> mu = p1p2.normalized();
+  int best = 0;
+  for (int i = 0; i < 3; ++i) mu[i] = T(std::abs(val(mu[i])));
+  for (int i = 1; i < 3; ++i)
+    if (val(mu[i]) > val(mu[best])) best = i;
+  double muBest = val(mu[best]);
+  const T tBest = -r1[best] / r1r2[best];
+  V3<T> c1 = V3<T>::Zero();
+  if (muBest > kMuBlendMin) {
+    const double t = val(tBest);
+    double s = 1.0;
+    if (t < 0.0 || t > 1.0) {
+      s = 0.0;
+    } else if (t < kSvBoundaryBlend) {
+      s = t / kSvBoundaryBlend;
+    } else if (t > 1.0 - kSvBoundaryBlend) {
+      s = (1.0 - t) / kSvBoundaryBlend;
+    }
+    if (s < 1.0) muBest = kMuBlendMin + s * (muBest - kMuBlendMin);
+  }
+  if (muBest > kMuBlendMin) c1 = closestOnEllipsoid<T>(a, V3<T>(r1 + tBest * r1r2), best);
+  double fanWeight = -INFINITY;
+  if (muBest < kMuBlendMax) {
+    V3<T> sum = V3<T>::Zero();
+    for (int i = 1; i < kFanSamples - 1; ++i) {
+      const V3<T> sv = r1 + (double(i) / kFanSamples) * r1r2;
+      sum += (closestOnEllipsoid<T>(a, sv, -1) - sv).normalized();
+    }
+    const V3<T> fan = closestOnEllipsoid<T>(a, V3<T>(r1 + 0.5 * r1r2 + sum.normalized()), -1);
+    if (muBest <= kMuBlendMin) {
+      c1 = fan;
+      fanWeight = 1.0;
+    } else {
+      const double tt = (muBest - kMuBlendMin) / (kMuBlendMax - kMuBlendMin);
+      c1 = closestOnEllipsoid<T>(a, V3<T>(tt * c1 + (1.0 - tt) * fan), -1);
+      fanWeight = 1.0 - tt;
+    }
+  }
+  Eigen::Vector3d start(val(c1[0]), val(c1[1]), val(c1[2]));
+  // on a constrained ellipsoid, c1 on the inactive side is mirrored to the active one (and,
+  // as far as the fan weighs, pulled towards the plane between them)
+  const int axis = w.quadrantAxis, sign = w.quadrantSign;
+  if (axis >= 0 && dsign(val(c1[axis])) != sign) {
+    c1[axis] = -c1[axis];
+    start = Eigen::Vector3d(val(c1[0]), val(c1[1]), val(c1[2]));
+    if (fanWeight == -INFINITY)
+      fanWeight = 1.0 - (muBest - kMuBlendMin) / (kMuBlendMax - kMuBlendMin);
+    fanWeight = std::min(fanWeight, 1.0);
+    if (fanWeight > 0.0) {
+      c1[axis] *= 1.0 - fanWeight;
+      c1 = closestOnEllipsoid<T>(a, c1, -1);
+    }
+  }
+  // the wrapping plane through p1, p2 and c1; the tangent points in it
+  const V3<T> vs = p1p2.cross(V3<T>(p1 - c1)).normalized();
+  const T vs4 = -vs.dot(c1);
+  out.r1 = std::abs(p1e) < 0.0001 ? p1 : tangentInPlane<T>(a, p1, vs, vs4, start);
+  out.r2 = std::abs(p2e) < 0.0001 ? p2 : tangentInPlane<T>(a, p2, vs, vs4, start);
+  V3<T> w1, w2;
+  int interior = 0;
+  out.arc = chordSumOnEllipsoid<T>(a, factor, out.r1, out.r2, vs, vs4, false, &w1, &w2, &interior);
+  if (axis >= 0 && interior > 0) {
+    // the short way round doubles back at an end: OpenSim goes the long way round instead
+    const auto dir = [](const V3<T>& from, const V3<T>& to) {
+      const V3<T> d = to - from;
+      return Eigen::Vector3d(val(d[0]), val(d[1]), val(d[2])).normalized();
+    };
+    if (dir(out.r1, p1).dot(dir(out.r1, w1)) > 0.0 || dir(out.r2, p2).dot(dir(out.r2, w2)) > 0.0)
+      out.arc = chordSumOnEllipsoid<T>(a, factor, out.r1, out.r2, vs, vs4, true, nullptr, nullptr,
+                                       nullptr);
+  }
+  out.r1 /= factor;
+  out.r2 /= factor;
+  out.arc /= factor;
+  out.wrapped = out.mandatory = true;
   return out;
 }
 
-/** The whole length and its gradient from the tangent points: the path is stationary, so the
- * length moves with p1 and p2 as the straight parts do (envelope theorem). */
-void finishTangentForm(WrapPath& out, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2) {
-  out.length = (out.t1 - p1).norm() + out.arc + (p2 - out.t2).norm();
-  out.grad1 = (p1 - out.t1).normalized();
-  out.grad2 = (p2 - out.t2).normalized();
+// ---------------------------------------------------------------------------------------------
+// Sphere (WrapSphere::wrapLine): wraps only when the straight line cuts the sphere; the arc is
+// the great circle between the tangent points in the plane of p1, p2 and the centre.
+
+template <class T>
+Result<T> sphereWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
+  using std::acos;
+  using std::asin;
+  using std::cos;
+  using std::sqrt;
+  Result<T> out;
+  const double R = w.radius;
+  if (val(p1.norm()) < R || val(p2.norm()) < R) {
+    out.inside = true;
+    return out;
+  }
+  const V3<T> ri = p1 - p2, mp = -p2;
+  const T qa = ri.dot(ri), qb = -2.0 * mp.dot(ri), qc = mp.dot(mp) - R * R;
+  const T disc = qb * qb - 4.0 * qa * qc;
+  if (val(disc) < 0.0) return out;
+  const double l1 = val((-qb + sqrt(disc)) / (2.0 * qa)), l2 = val((-qb - sqrt(disc)) / (2.0 * qa));
+  if (!(0.0 < l1 && l1 < 1.0) || !(0.0 < l2 && l2 < 1.0) || l1 < l2) return out;
+  const V3<T> dir12 = ri.normalized();
+  const V3<T> hp2 = dir12.cross(V3<T>(p2.normalized()));
+  // OpenSim reuses the previous evaluation's tangent points when the line passes through the
+  // centre, where the side is undefined; no wrap is the stateless choice
+  if (val(hp2.norm()) < 0.00001) return out;
+  out.wrapped = true;
+  const V3<T> n = hp2.normalized();
+  // each end's two tangent points, in the plane normal to n
+  const auto tangents = [&](const V3<T>& p, V3<T>& ta, V3<T>& tb) {
+    const V3<T> y = (-p).normalized(), z = n.cross(y);
+    const T d = p.norm(), ang = asin(R / d), along = d * cos(ang);
+    ta = p + along * (cos(ang) * y - sin(ang) * z);
+    tb = p + along * (cos(ang) * y + sin(ang) * z);
+  };
+  V3<T> r1a, r1b, r2a, r2b;
+  tangents(p1, r1a, r1b);
+  tangents(p2, r2a, r2b);
+  const V3<T> r1am = r1a.normalized(), r1bm = r1b.normalized(), r2am = r2a.normalized(),
+              r2bm = r2b.normalized();
+  const double j1 = val(r1am.dot(r2am)), j2 = val(r1am.dot(r2bm)), j3 = val(r1bm.dot(r2am)),
+               j4 = val(r1bm.dot(r2bm));
+  V3<T>*o1, *o2;  // the candidates not taken
+  if (j1 > j2 && j1 > j3 && j1 > j4) {
+    out.r1 = r1a, out.r2 = r2a, o1 = &r1b, o2 = &r2b;
+  } else if (j2 > j3 && j2 > j4) {
+    out.r1 = r1a, out.r2 = r2b, o1 = &r1b, o2 = &r2a;
+  } else if (j3 > j4) {
+    out.r1 = r1b, out.r2 = r2a, o1 = &r1a, o2 = &r2b;
+  } else {
+    out.r1 = r1b, out.r2 = r2b, o1 = &r1a, o2 = &r2a;
+  }
+  bool farSide = false;
+  const int axis = w.quadrantAxis, sign = w.quadrantSign;
+  if (axis >= 0) {
+    const int s1 = dsign(val(p1[axis])), s2 = dsign(val(p2[axis]));
+    if (s1 == sign || s2 == sign) {
+      // the closest point of the line to the centre, along p2 -> p1 reversed
+      const double tt = val(p1.dot(dir12));
+      const V3<T> mm = p1 - p1.dot(dir12) * dir12;
+      if (val(mm.squaredNorm()) < R * R && tt > 0.0 && tt < 1.0) {
+        out.mandatory = true;
+      } else if (!(s1 != s2 && dsign(val(mm[axis])) != sign)) {
+        return Result<T>();
+      }
+    }
+    if (s1 != sign || s2 != sign) {
+      const V3<T> towards = (-p1 - p2).normalized();
+      if (val(r1am.dot(towards)) > val(r1bm.dot(towards))) {
+        out.r1 = r1a, o1 = &r1b;
+      } else {
+        out.r1 = r1b, o1 = &r1a;
+      }
+      if (val(r2am.dot(towards)) > val(r2bm.dot(towards))) {
+        out.r2 = r2a, o2 = &r2b;
+      } else {
+        out.r2 = r2b, o2 = &r2a;
+      }
+      const V3<T> musc = (out.r1 - p1) + (out.r2 - p2);
+      if (val(musc[axis]) * sign < 0.0) {
+        out.r1 = *o1;
+        out.r2 = *o2;
+      }
+      const V3<T> musc2 = (out.r1 - p1) + (out.r2 - p2), sumR = out.r1 + out.r2;
+      farSide = val(sumR.dot(musc2)) < 0.0;
+    }
+  }
+  const T c = out.r1.normalized().dot(out.r2.normalized());
+  T angle = acos(val(c) > 1.0 ? T(1.0) : c);
+  // OpenSim's far-side arc carries a negative sign (its length is −R(2π − angle))
+  if (farSide) angle = -(2 * M_PI - angle);
+  out.arc = R * angle;
+  return out;
 }
 
-/** The path from p1 to p2 (wrap frame) over a wrap object, OpenSim's rules: no wrap when an end
- * point is inside the surface, or when the straight segment misses it and does not pass on the
- * side the quadrant forbids. */
+// ---------------------------------------------------------------------------------------------
+// Cylinder (WrapCylinder::wrapLine and _make_spiral_path): axis z, centred, length w.length.
+
+constexpr double kTangency = 0.1 * M_PI / 180;  // OpenSim's TANGENCY_THRESHOLD
+constexpr double kCylinderSegment = 0.002;      // m, its spiral's sample spacing
+
+/** Closest points of the lines p1 + s(p2 − p1) and p3 + t(p4 − p3); false when parallel. */
+template <class T>
+bool closestOfLines(const V3<T>& p1, const V3<T>& p2, const V3<T>& p3, const V3<T>& p4, V3<T>& q1,
+                    T& s, V3<T>& q2, T& t) {
+  const V3<T> d1 = p2 - p1, d2 = p4 - p3;
+  const T m1 = d1.norm(), m2 = d2.norm();
+  const V3<T> e1 = d1 / m1, e2 = d2 / m2, cr = e1.cross(e2);
+  const T denom = cr.squaredNorm();
+  if (std::abs(val(denom)) <= kRoundoff) return false;
+  const V3<T> w = p3 - p1;
+  t = w.cross(e1).dot(cr) / denom;
+  s = w.cross(e2).dot(cr) / denom;
+  q2 = p3 + t * e2;
+  q1 = p1 + s * e1;
+  s /= m1;
+  t /= m2;
+  return true;
+}
+
+/** A point t ∈ [0, 1] of the way along the spiral from r1 (angle sense·t·θ about `ax`). */
+template <class T>
+V3<T> spiralPoint(double R, const V3<T>& r1a, const V3<T>& axial, const V3<T>& ax, const V3<T>& uu,
+                  double sense, double t, const T& theta) {
+  using std::cos;
+  using std::sin;
+  const T ang = sense * t * theta;
+  // Rodrigues: uu rotated by ang about the unit axis ax (uu ⟂ ax)
+  const V3<T> rotated = cos(ang) * uu + sin(ang) * ax.cross(uu);
+  return r1a + R * rotated + t * axial;
+}
+
+/** _adjust_tangent_point: when the line pt -> r and the chord r -> w make angles with the axis
+ * more than 0.1° apart, r slides along the axis by 1.5 times the way to where pt -> w crosses
+ * r's axial line. */
+template <class T>
+bool adjustTangentPoint(const V3<T>& pt, V3<T>& r, const V3<T>& w) {
+  using std::acos;
+  const V3<T> dn(T(0.0), T(0.0), T(1.0));
+  const V3<T> pr = normalizedOrZero<T>(V3<T>(r - pt)), rw = normalizedOrZero<T>(V3<T>(w - r));
+  const double alpha = std::acos(val(pr[2])), omega = std::acos(val(rw[2]));
+  if (!(std::abs(alpha - omega) > kTangency)) return false;
+  const V3<T> pa = r + (pt - r).dot(dn) * dn, wa = r + (w - r).dot(dn) * dn;
+  V3<T> q1, q2;
+  T s, t;
+  if (!closestOfLines<T>(pt, w, pa, wa, q1, s, q2, t)) return false;
+  r += 1.5 * (q2 - r);
+  return true;
+}
+
+template <class T>
+Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
+  using std::acos;
+  using std::sqrt;
+  Result<T> out;
+  const double R = w.radius, halfL = 0.5 * w.length;
+  const int axis = w.quadrantAxis, sign = w.quadrantSign;
+  const bool constrained = axis >= 0;
+  const T rho1 = p1.template head<2>().norm(), rho2 = p2.template head<2>().norm();
+  if (val(rho1) * val(rho1) < R * R || val(rho2) * val(rho2) < R * R) {
+    out.inside = true;
+    return out;
+  }
+  const V3<T> cylStart(T(0.0), T(0.0), T(-halfL)), cylEnd(T(0.0), T(0.0), T(halfL));
+  V3<T> near12, near00;
+  T t12, t00;
+  if (!closestOfLines<T>(p1, p2, cylStart, cylEnd, near12, t12, near00, t00)) return out;
+  const bool cuts =
+      val((near12 - near00).squaredNorm()) < R * R && val(t12) > 0.0 && val(t12) < 1.0;
+  if (!constrained) {
+    if (!cuts) return out;
+    out.mandatory = true;
+  }
+  const V3<T> p11(T(0.0), T(0.0), p1[2]), p22(T(0.0), T(0.0), p2[2]);
+  const V3<T> dn(T(0.0), T(0.0), T(1.0));
+  // each end's two tangent lines' points in its cross-section
+  const auto candidates = [&](const V3<T>& p, const V3<T>& pAxis, const T& rho, V3<T>& ra,
+                              V3<T>& rb) {
+    const V3<T> v = (p - pAxis) / rho;
+    const T d = R * (R / rho);
+    const V3<T> pp = pAxis + d * v, u = dn.cross(v);
+    const T h = sqrt(R * R - d * d);
+    ra = pp + h * u;
+    rb = pp - h * u;
+  };
+  V3<T> r1a, r1b, r2a, r2b;
+  candidates(p1, p11, rho1, r1a, r1b);
+  candidates(p2, p22, rho2, r2a, r2b);
+  bool farSide = false, longWrap = false;
+  if (constrained) {
+    const int s1 = dsign(val(p1[axis])), s2 = dsign(val(p2[axis]));
+    if (s1 == sign || s2 == sign) {
+      if (cuts) {
+        out.mandatory = true;
+      } else if (!(s1 != s2 && dsign(val(near12[axis])) != sign)) {
+        return out;
+      }
+    }
+    const V3<T> r1am = r1a - p11, r1bm = r1b - p11, r2am = r2a - p22, r2bm = r2b - p22;
+    const double alpha = std::acos(val(r1am.dot(r2bm) / (r1am.norm() * r2bm.norm())));
+    const double beta = std::acos(val(r1bm.dot(r2am) / (r1bm.norm() * r2am.norm())));
+    const auto active = [&](const V3<T>& r) { return dsign(val(r[axis])) == sign; };
+    // OpenSim's table: which pair, and whether that pair goes the far way round
+    const auto take = [&](bool aFirst) {
+      out.r1 = aFirst ? r1a : r1b;
+      out.r2 = aFirst ? r2b : r2a;
+      farSide = aFirst ? alpha > beta : !(alpha > beta);
+    };
+    if (active(r1a) && active(r1b)) {
+      take(!active(r2a));
+    } else if (active(r1a)) {
+      take(true);
+    } else if (active(r1b)) {
+      take(false);
+    } else if (active(r2a)) {
+      take(false);
+    } else if (active(r2b)) {
+      take(true);
+    } else {
+      take(alpha > beta);
+      farSide = true;
+    }
+    const V3<T> sumMusc = (out.r1 - p1) + (out.r2 - p2), sumR = (out.r1 - p11) + (out.r2 - p22);
+    longWrap = val(sumR.dot(sumMusc)) < 0.0;
+  } else {
+    const V3<T> r1am = (r1a - p11).normalized(), r1bm = (r1b - p11).normalized(),
+                r2am = (r2a - p22).normalized(), r2bm = (r2b - p22).normalized();
+    const double d1 = val(r1am.dot(r2am)), d2 = val(r1am.dot(r2bm)), d3 = val(r1bm.dot(r2am)),
+                 d4 = val(r1bm.dot(r2bm));
+    if (d1 > d2 && d1 > d3 && d1 > d4) {
+      out.r1 = r1a, out.r2 = r2a;
+    } else if (d2 > d3 && d2 > d4) {
+      out.r1 = r1a, out.r2 = r2b;
+    } else if (d3 > d4) {
+      out.r1 = r1b, out.r2 = r2a;
+    } else {
+      out.r1 = r1b, out.r2 = r2b;
+    }
+  }
+  // the apex: on the cylinder below the point of the line that divides it in the ratio of the
+  // ends' distances from the axis; the plane through p1, p2 and the apex then fixes how far
+  // each tangent point slides along its line of tangency
+  const T tm = rho1 / (rho1 + rho2);
+  const V3<T> mpt = p1 + tm * (p2 - p1);
+  const V3<T> axisPt(T(0.0), T(0.0), mpt[2]);
+  const V3<T> l1 = normalizedOrZero<T>(V3<T>(p1 - axisPt)),
+              l2 = normalizedOrZero<T>(V3<T>(p2 - axisPt));
+  const V3<T> pn = normalizedOrZero<T>(V3<T>(l1.cross(l2)));
+  const V3<T> apex1 = axisPt + R * normalizedOrZero<T>(V3<T>(dn.cross(pn))),
+              apex2 = axisPt + R * normalizedOrZero<T>(V3<T>(pn.cross(dn)));
+  const bool firstNearer = val((mpt - apex1).squaredNorm()) < val((mpt - apex2).squaredNorm());
+  const V3<T> apex = firstNearer != farSide ? apex1 : apex2;
+  const V3<T> n = normalizedOrZero<T>(
+      V3<T>(normalizedOrZero<T>(V3<T>(p1 - apex)).cross(normalizedOrZero<T>(V3<T>(p2 - apex)))));
+  const T d = -p1.dot(n);
+  const auto slide = [&](V3<T>& r, const V3<T>& from, const V3<T>& to) {
+    // the segment r ∓ 10 dn against the plane (OpenSim's IntersectLineSegPlane)
+    const V3<T> lo = r - 10.0 * dn;
+    const T dot = 20.0 * n[2];
+    if (std::abs(val(dot)) < 0.00001) return;
+    const T t = (-d - n.dot(lo)) / dot;
+    if (val(t) < -0.00001 || val(t) > 1.00001) return;
+    const V3<T> rp = lo + t * 20.0 * dn;
+    if (std::abs(val(rp[2] - to[2])) < std::abs(val(from[2] - to[2]))) r = rp;
+  };
+  slide(out.r1, p11, p22);
+  slide(out.r2, p22, p11);
+  const auto outside = [&](const V3<T>& r) { return val(r[2]) < -halfL || val(r[2]) > halfL; };
+  if (outside(out.r1) && outside(out.r2)) return Result<T>();
+  // the spiral (helix) between the tangent points, which slide until the straight parts meet
+  // the spiral's first and last chords (2 mm apart) within 0.1° (at most 100 times)
+  const double sense = longWrap ? -1.0 : 1.0;
+  for (int iterations = 0;; ++iterations) {
+    const V3<T> r1a_(T(0.0), T(0.0), out.r1[2]), r2a_(T(0.0), T(0.0), out.r2[2]);
+    const V3<T> axial = r2a_ - r1a_;
+    const V3<T> uu = (out.r1 - r1a_) / R, vv = (out.r2 - r2a_) / R;
+    const T c = uu.dot(vv) / (uu.norm() * vv.norm());
+    T theta = acos(val(c) > 1.0 ? T(1.0) : val(c) < -1.0 ? T(-1.0) : c);
+    if (longWrap) theta = 2 * M_PI - theta;
+    out.arc = sqrt(R * theta * (R * theta) + axial.squaredNorm());
+    if (iterations >= 100) break;
+    const int segments = std::max(1, static_cast<int>(val(out.arc) / kCylinderSegment));
+    if (segments < 2) break;
+    const V3<T> ax = normalizedOrZero<T>(V3<T>(uu.cross(vv)));
+    const double t = 1.0 / segments;
+    const V3<T> w1 = spiralPoint<T>(R, r1a_, axial, ax, uu, sense, t, theta);
+    const V3<T> w2 = spiralPoint<T>(R, r1a_, axial, ax, uu, sense, 1.0 - t, theta);
+    const bool moved1 = adjustTangentPoint<T>(p1, out.r1, w1);
+    const bool moved2 = adjustTangentPoint<T>(p2, out.r2, w2);
+    if (!moved1 && !moved2) break;
+  }
+  out.wrapped = true;
+  return out;
+}
+
 }  // namespace
 
 WrapPath calcWrapPath(const WrapObject& w, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2) {
-  WrapPath out;
-  const int axis = w.quadrantAxis;
-  const double sign = w.quadrantSign;
-  switch (w.shape) {
-    case WrapObject::Shape::Cylinder: {
-      const double R = w.radius;
-      const Eigen::Vector2d a = p1.head<2>(), b = p2.head<2>();
-      if (a.norm() <= R || b.norm() <= R) return out;
-      const bool constrained = axis == 0 || axis == 1;
-      const Eigen::Vector3d c =
-          closestToOrigin(Eigen::Vector3d(a.x(), a.y(), 0), Eigen::Vector3d(b.x(), b.y(), 0));
-      if (c.norm() >= R && (!constrained || sign * c[axis] >= 0)) return out;
-      auto allowed = [&](const Eigen::Vector2d& m) { return !constrained || sign * m[axis] >= 0; };
-      double th1, th2, sweep, L1, L2, thMid;
-      if (!circleWrap(a, b, R, allowed, th1, th2, sweep, L1, L2, thMid)) return out;
-      // unrolled, the path is a straight line: height varies linearly with unrolled length
-      const double S = L1 + R * sweep + L2, dz = p2.z() - p1.z();
-      const double z1 = p1.z() + dz * L1 / S, z2 = p1.z() + dz * (L1 + R * sweep) / S;
-      const double half = 0.5 * w.length;
-      if ((z1 > half && z2 > half) || (z1 < -half && z2 < -half)) return out;
-      out.t1 = Eigen::Vector3d(R * std::cos(th1), R * std::sin(th1), z1);
-      out.t2 = Eigen::Vector3d(R * std::cos(th2), R * std::sin(th2), z2);
-      out.arc = std::hypot(R * sweep, z2 - z1);
-      out.wrapped = true;
-      finishTangentForm(out, p1, p2);
-      return out;
-    }
-    case WrapObject::Shape::Sphere:
-      out = sphereWrap(p1, p2, w.radius, axis, sign, nullptr);
-      if (out.wrapped) finishTangentForm(out, p1, p2);
-      return out;
-    case WrapObject::Shape::Ellipsoid: {
-      // in the frame scaled to the unit sphere, the same engagement test; that sphere's path
-      // (its tangent points and arc midpoint, scaled back) starts the geodesic on its side
-      const Eigen::Vector3d& D = w.dimensions;
-      Eigen::Vector3d mid;
-      const WrapPath scaled =
-          sphereWrap(p1.cwiseQuotient(D), p2.cwiseQuotient(D), 1.0, axis, sign, &mid);
-      if (!scaled.wrapped) return out;
-      const EllipsoidPath e = shortestPathOverEllipsoid(
-          D, p1, p2, scaled.t1.cwiseProduct(D), mid.cwiseProduct(D), scaled.t2.cwiseProduct(D));
-      if (!e.converged) {
-        out.failed = true;
-        return out;
-      }
-      out.wrapped = out.gradientForm = true;
-      out.t1 = e.t1;
-      out.t2 = e.t2;
-      out.length = e.length;
-      out.arc = e.length - (e.t1 - p1).norm() - (p2 - e.t2).norm();
-      out.grad1 = e.grad1;
-      out.grad2 = e.grad2;
-      return out;
-    }
+  V3<AD> a, b;
+  for (int k = 0; k < 3; ++k) {
+    a[k] = AD(p1[k], 6, k);
+    b[k] = AD(p2[k], 6, 3 + k);
   }
+  Result<AD> r;
+  switch (w.shape) {
+    case WrapObject::Shape::Cylinder:
+      r = cylinderWrap<AD>(w, a, b);
+      break;
+    case WrapObject::Shape::Sphere:
+      r = sphereWrap<AD>(w, a, b);
+      break;
+    case WrapObject::Shape::Ellipsoid:
+      r = ellipsoidWrap<AD>(w, a, b);
+      break;
+  }
+  WrapPath out;
+  out.inside = r.inside;
+  if (!r.wrapped) return out;
+  out.wrapped = true;
+  out.mandatory = r.mandatory;
+  const AD length = (r.r1 - a).norm() + r.arc + (b - r.r2).norm();
+  for (int k = 0; k < 3; ++k) {
+    out.t1[k] = r.r1[k].value();
+    out.t2[k] = r.r2[k].value();
+  }
+  out.arc = r.arc.value();
+  out.length = length.value();
+  out.grad1 = length.derivatives().head<3>();
+  out.grad2 = length.derivatives().tail<3>();
   return out;
 }
 

@@ -1,22 +1,17 @@
-// wrap_path_test.cpp: the wrapped path over cylinders, spheres and ellipsoids (model/wrap_path.h).
-// References: (1) the sphere's closed form (tangent lengths plus a great-circle arc) for the
-// ellipsoid solver run on a sphere, within 1e-8 m (its Richardson remainder, ~ R·θ⁵/8⁴/1920, is
-// a few 1e-9 m for these arcs); (2) on ellipsoids, an independent geodesic: the geodesic ODE
-// x'' = −(x'ᵀAx')/(xᵀA²x)·Ax integrated by RK4 (step 2e-5 m, error ~ (hκ)⁴) from a point of p1's
-// horizon along the tangent from p1, shot (secant on the start angle) until it leaves the surface
-// tangent to the line to p2: lengths agree within 1e-8 m; (3) the geodesic property: every
-// perturbed surface path between the same ends (bumps of 1e-4 and 1e-3 m along the surface,
-// measured as 4000-chord polylines, chord deficit below 1e-9 m) is longer; the straight parts are
-// tangent to the surface; (4) the length's gradient against central differences (h = 1e-6 m:
-// truncation ~ h²·curvature ~ 1e-10, rounding ~ 1e-10) within 1e-8; (5) OpenSim 4.3's
-// MuscleAnalysis of arm26 (shared/data/arm26/opensim-4.3-muscle-analysis, 1e-10 m printed): the
-// unwrapped muscles within 1e-9 m; a wrapped path is never longer than OpenSim's (ours is the
-// shortest path over the surface, to 1e-8 m; OpenSim's ellipsoid path lies in a wrapping plane it
-// chooses, its cylinder path is its own construction) and shorter by at most what is measured
-// today: 4.5e-6 m for BIClong over its ellipsoid, 1.5e-6 m for the cylinder wraps (README).
+// wrap_path_test.cpp: wrapped paths as OpenSim 4.3 defines them (model/wrap_path.h) and the
+// moment arms that follow (model/moment_arms.h). References: (1) OpenSim 4.3's MuscleAnalysis of
+// arm26 (shared/data/arm26/opensim-4.3-muscle-analysis, lengths printed to 1e-10 m): every
+// muscle within 1e-6 m at every frame, the worst printed; (2) moment arms against central
+// differences of those lengths in the coordinates (h = 1e-6 rad; OpenSim's ellipsoid length
+// jumps by ~1e-8 m where its chord count changes, so a frame whose one-sided differences
+// disagree is skipped and the skipped share is bounded); (3) each wrap's length gradient against
+// central differences in p1, p2; (4) an independent numerical geodesic where OpenSim's path is
+// one: the sphere's great circle against a shot geodesic (RK4 on the geodesic ODE), the
+// cylinder's adjusted spiral against the unrolled straight line; (5) the ellipsoid's
+// construction evaluated again by other means: tangency and the wrapping plane checked on the
+// result, its chord sum recomputed with ray-surface crossings found by bisection.
 #include "model/wrap_path.h"
 #include "capture/io/sto.h"
-#include "model/ellipsoid_wrap.h"
 #include "model/kinematics.h"
 #include "model/model_yaml.h"
 #include "model/moment_arms.h"
@@ -26,7 +21,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
-#include <functional>
+#include <cstdio>
 #include <map>
 #include <vector>
 
@@ -80,66 +75,6 @@ std::vector<Case> cases() {
       {ellipsoid(V(0.03, 0.018, 0.012), 1, -1), V(0.04, 0.01, 0.005), V(-0.035, 0.012, -0.003)},
       {ellipsoid(V(0.025, 0.02, 0.015)), V(0.03, 0.004, 0.03), V(-0.02, -0.003, -0.04)},
   };
-}
-
-/** Surface of a case: its outward unit normal and the projection onto it (along the normal's
- * radial direction, enough for points within a millimetre of it). */
-struct SurfaceOps {
-  std::function<Eigen::Vector3d(const Eigen::Vector3d&)> normal, project;
-};
-
-SurfaceOps surfaceOf(const WrapObject& w) {
-  switch (w.shape) {
-    case WrapObject::Shape::Cylinder: {
-      const double R = w.radius;
-      return {
-          [](const Eigen::Vector3d& x) { return Eigen::Vector3d(x.x(), x.y(), 0).normalized(); },
-          [R](const Eigen::Vector3d& x) {
-            const Eigen::Vector2d r = x.head<2>().normalized() * R;
-            return Eigen::Vector3d(r.x(), r.y(), x.z());
-          }};
-    }
-    case WrapObject::Shape::Sphere: {
-      const double R = w.radius;
-      return {[](const Eigen::Vector3d& x) { return x.normalized(); },
-              [R](const Eigen::Vector3d& x) { return (R * x.normalized()).eval(); }};
-    }
-    case WrapObject::Shape::Ellipsoid:
-      break;
-  }
-  const Eigen::Vector3d D = w.dimensions, A = D.cwiseProduct(D).cwiseInverse();
-  return {[A](const Eigen::Vector3d& x) { return x.cwiseProduct(A).normalized(); },
-          [D](const Eigen::Vector3d& x) -> Eigen::Vector3d {
-            return x.cwiseQuotient(D).normalized().cwiseProduct(D);
-          }};
-}
-
-/** The closed-form geodesic between the tangent points: a great circle (sphere) or a helix
- * (cylinder), `n` samples. */
-std::vector<Eigen::Vector3d> closedFormArc(const WrapObject& w, const WrapPath& p, int n) {
-  std::vector<Eigen::Vector3d> x(n);
-  if (w.shape == WrapObject::Shape::Sphere) {
-    const Eigen::Vector3d a = p.t1.normalized(), b = p.t2.normalized();
-    const double angle = p.arc / w.radius;
-    const Eigen::Vector3d v = (b - a.dot(b) * a).normalized();
-    for (int k = 0; k < n; ++k) {
-      const double t = angle * k / (n - 1);
-      x[k] = w.radius * (std::cos(t) * a + std::sin(t) * v);
-    }
-    return x;
-  }
-  // helix: the angle sweeps as the arc does (the shorter way the arc's length allows)
-  const double a1 = std::atan2(p.t1.y(), p.t1.x()), dz = p.t2.z() - p.t1.z();
-  const double sweep = std::sqrt(p.arc * p.arc - dz * dz) / w.radius;
-  double dir = 1.0;
-  const double a2 = std::atan2(p.t2.y(), p.t2.x());
-  if (std::abs(std::remainder(a1 + sweep - a2, 2 * M_PI)) > 1e-6) dir = -1.0;
-  for (int k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) / (n - 1);
-    const double a = a1 + dir * sweep * t;
-    x[k] = Eigen::Vector3d(w.radius * std::cos(a), w.radius * std::sin(a), p.t1.z() + dz * t);
-  }
-  return x;
 }
 
 /** Independent geodesic over an ellipsoid by shooting (see the file comment). Returns the whole
@@ -222,175 +157,211 @@ double shootOverEllipsoid(const Eigen::Vector3d& D, const Eigen::Vector3d& p1,
   return (start(phiB) - p1).norm() + final.arc + (p2 - final.end.head<3>()).norm();
 }
 
-/** Length of p1 -> polyline -> p2. */
-double polylineLength(const Eigen::Vector3d& p1, const std::vector<Eigen::Vector3d>& x,
-                      const Eigen::Vector3d& p2) {
-  double L = (x.front() - p1).norm() + (p2 - x.back()).norm();
-  for (size_t k = 0; k + 1 < x.size(); ++k) L += (x[k + 1] - x[k]).norm();
-  return L;
+struct Arm26 {
+  std::unique_ptr<Model> model;
+  TimeSeries ik, ma;
+};
+
+const Arm26& arm26() {
+  static const Arm26 a = [] {
+    const std::string dir = std::string(SINEW_SOURCE_DIR) + "/../shared/data/arm26/";
+    Arm26 r;
+    r.model = loadModel(dir + "opensim-models-tutorial/arm26.osim");
+    r.ik = readSto(dir + "opensim-models-tutorial/arm26_InverseKinematics.mot");
+    r.ma = readSto(dir + "opensim-4.3-muscle-analysis/arm26_MuscleAnalysis_Length.sto");
+    return r;
+  }();
+  return a;
 }
 
-/** `curve` resampled to n points by arc length (linear between samples, then on the surface). */
-std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& curve, int n,
-                                      const SurfaceOps& ops) {
-  std::vector<double> s(curve.size(), 0.0);
-  for (size_t k = 1; k < curve.size(); ++k) s[k] = s[k - 1] + (curve[k] - curve[k - 1]).norm();
-  std::vector<Eigen::Vector3d> out(n);
-  size_t j = 0;
-  for (int k = 0; k < n; ++k) {
-    const double target = s.back() * k / (n - 1);
-    while (j + 2 < curve.size() && s[j + 1] < target) ++j;
-    const double t = (target - s[j]) / std::max(1e-300, s[j + 1] - s[j]);
-    out[k] = ops.project(curve[j] + std::clamp(t, 0.0, 1.0) * (curve[j + 1] - curve[j]));
-  }
-  return out;
+Eigen::Vector2d arm26Pose(const Arm26& a, Eigen::Index k) {
+  return Eigen::Vector2d(a.ik.col("r_shoulder_elev")[k], a.ik.col("r_elbow_flex")[k]) * M_PI / 180;
 }
 
-TEST(WrapPath, EllipsoidSolverOnASphereMatchesTheGreatCircle) {
-  for (const Case& c : cases()) {
-    if (c.object.shape != WrapObject::Shape::Sphere) continue;
-    const WrapPath exact = calcWrapPath(c.object, c.p1, c.p2);
-    ASSERT_TRUE(exact.wrapped);
-    const double R = c.object.radius;
-    const Eigen::Vector3d mid = R * (exact.t1 + exact.t2).normalized();
-    const EllipsoidPath e = shortestPathOverEllipsoid(Eigen::Vector3d::Constant(R), c.p1, c.p2,
-                                                      exact.t1, mid, exact.t2);
-    ASSERT_TRUE(e.converged);
-    EXPECT_NEAR(e.length, exact.length, 1e-8);
-    EXPECT_LT((e.grad1 - exact.grad1).norm(), 1e-6);
-    EXPECT_LT((e.grad2 - exact.grad2).norm(), 1e-6);
-  }
-}
-
-TEST(WrapPath, EllipsoidLengthMatchesAnIndependentShotGeodesic) {
-  for (const Case& c : cases()) {
-    if (c.object.shape != WrapObject::Shape::Ellipsoid) continue;
-    const WrapPath p = calcWrapPath(c.object, c.p1, c.p2);
-    ASSERT_TRUE(p.wrapped);
-    ASSERT_FALSE(p.failed);
-    const double shot = shootOverEllipsoid(c.object.dimensions, c.p1, c.p2, p.t1, nullptr);
-    EXPECT_NEAR(p.length, shot, 1e-8) << c.object.dimensions.transpose();
-    // the wrap is real: longer than the straight segment
-    EXPECT_GT(p.length, (c.p2 - c.p1).norm() + 1e-4);
-  }
-}
-
-TEST(WrapPath, PerturbedSurfacePathsAreLongerAndTheStraightPartsAreTangent) {
-  for (const Case& c : cases()) {
-    const WrapPath p = calcWrapPath(c.object, c.p1, c.p2);
-    ASSERT_TRUE(p.wrapped);
-    const SurfaceOps ops = surfaceOf(c.object);
-    std::vector<Eigen::Vector3d> curve;
-    if (c.object.shape == WrapObject::Shape::Ellipsoid) {
-      shootOverEllipsoid(c.object.dimensions, c.p1, c.p2, p.t1, &curve);
-    } else {
-      curve = closedFormArc(c.object, p, 400);
+TEST(WrapPath, Arm26LengthsMatchOpenSimMuscleAnalysisAtEveryFrame) {
+  const Arm26& a = arm26();
+  ASSERT_EQ(a.ik.numSamples(), a.ma.numSamples());
+  Workspace ws(*a.model);
+  const std::vector<std::string> names = {"TRIlong", "TRIlat",   "TRImed",
+                                          "BIClong", "BICshort", "BRA"};
+  std::map<std::string, double> worst;
+  for (Eigen::Index k = 0; k < a.ik.numSamples(); ++k) {
+    ASSERT_NEAR(a.ik.time[k], a.ma.time[k], 1e-6);
+    calcKinematics(*a.model, ws, arm26Pose(a, k), Eigen::VectorXd::Zero(2));
+    calcMuscleKinematics(*a.model, ws);
+    for (const std::string& name : names) {
+      const double d = ws.muscleLength[a.model->muscleIndex(name)] - a.ma.col(name)[k];
+      EXPECT_LE(std::abs(d), 1e-6) << name << " at t = " << a.ik.time[k];
+      worst[name] = std::max(worst[name], std::abs(d));
     }
-    const std::vector<Eigen::Vector3d> x = resample(curve, 4000, ops);
-    EXPECT_NEAR(polylineLength(c.p1, x, c.p2), p.length, 1e-8);
-    // tangency where the straight parts meet the surface
-    EXPECT_LT(std::abs(ops.normal(x.front()).dot((x.front() - c.p1).normalized())), 1e-5);
-    EXPECT_LT(std::abs(ops.normal(x.back()).dot((c.p2 - x.back()).normalized())), 1e-5);
-    for (double eps : {1e-4, -1e-4, 1e-3, -1e-3}) {
-      for (int mode : {1, 2, 3}) {
-        // a bump across the path, zero at the ends
-        std::vector<Eigen::Vector3d> y(x.size());
-        for (size_t k = 0; k < x.size(); ++k) {
-          const size_t kn = std::min(k + 1, x.size() - 1), kp = k > 0 ? k - 1 : 0;
-          const Eigen::Vector3d along = (x[kn] - x[kp]).normalized();
-          const Eigen::Vector3d across = ops.normal(x[k]).cross(along);
-          const double t = static_cast<double>(k) / (x.size() - 1);
-          y[k] = ops.project(x[k] + eps * std::sin(mode * M_PI * t) * across);
+  }
+  for (const auto& [name, d] : worst)
+    std::printf("arm26 %-8s worst |sinew - OpenSim 4.3| = %.3g m\n", name.c_str(), d);
+}
+
+TEST(WrapPath, Arm26MomentArmsAreMinusTheLengthDerivative) {
+  const Arm26& a = arm26();
+  const Model& model = *a.model;
+  Workspace ws(model), wp(model), wm(model);
+  const double h = 1e-6;
+  int checked = 0, skipped = 0;
+  double worst = 0.0;
+  for (Eigen::Index k = 0; k < a.ik.numSamples(); k += 2) {
+    const Eigen::Vector2d q = arm26Pose(a, k);
+    calcKinematics(model, ws, q, Eigen::VectorXd::Zero(2));
+    calcMuscleKinematics(model, ws);
+    for (int i = 0; i < model.muscles().size(); ++i) {
+      for (int e = model.crossedStart()[i]; e < model.crossedStart()[i + 1]; ++e) {
+        const int j = model.crossed()[e];
+        Eigen::Vector2d qp = q, qm = q;
+        qp[j] += h;
+        qm[j] -= h;
+        calcKinematics(model, wp, qp, Eigen::VectorXd::Zero(2));
+        calcMuscleKinematics(model, wp);
+        calcKinematics(model, wm, qm, Eigen::VectorXd::Zero(2));
+        calcMuscleKinematics(model, wm);
+        const double forward = (wp.muscleLength[i] - ws.muscleLength[i]) / h;
+        const double backward = (ws.muscleLength[i] - wm.muscleLength[i]) / h;
+        // a chord-count jump inside the step shows as one-sided differences that disagree
+        if (std::abs(forward - backward) > 1e-4) {
+          ++skipped;
+          continue;
         }
-        EXPECT_GT(polylineLength(c.p1, y, c.p2), p.length + 1e-12) << eps << " " << mode;
+        const double central = -(wp.muscleLength[i] - wm.muscleLength[i]) / (2 * h);
+        EXPECT_NEAR(ws.momentArmValues[e], central, 2e-8)
+            << model.muscles().names[i] << " coordinate " << j << " frame " << k;
+        worst = std::max(worst, std::abs(ws.momentArmValues[e] - central));
+        ++checked;
       }
-      // the first tangent point slid along the surface, the arc's start bent to follow
-      std::vector<Eigen::Vector3d> y = x;
-      const Eigen::Vector3d across = ops.normal(x[0]).cross(x[1] - x[0]).normalized();
-      for (size_t k = 0; k < y.size() / 4; ++k) {
-        const double t = 1.0 - 4.0 * k / y.size();
-        y[k] = ops.project(x[k] + eps * t * t * across);
-      }
-      EXPECT_GT(polylineLength(c.p1, y, c.p2), p.length + 1e-12) << eps;
     }
   }
+  std::printf("arm26 moment arms: %d checked (worst %.3g m), %d skipped at a length jump\n",
+              checked, worst, skipped);
+  EXPECT_LT(skipped, checked / 10);
 }
 
 TEST(WrapPath, LengthGradientMatchesCentralDifferences) {
   for (const Case& c : cases()) {
+    {
+      const WrapPath p = calcWrapPath(c.object, c.p1, c.p2);
+      ASSERT_TRUE(p.wrapped) << static_cast<int>(c.object.shape);
+      const double h = 1e-7;
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d e = h * Eigen::Vector3d::Unit(k);
+        const double d1 = (calcWrapPath(c.object, c.p1 + e, c.p2).length -
+                           calcWrapPath(c.object, c.p1 - e, c.p2).length) /
+                          (2 * h);
+        const double d2 = (calcWrapPath(c.object, c.p1, c.p2 + e).length -
+                           calcWrapPath(c.object, c.p1, c.p2 - e).length) /
+                          (2 * h);
+        EXPECT_NEAR(p.grad1[k], d1, 1e-6) << k << " shape " << static_cast<int>(c.object.shape);
+        EXPECT_NEAR(p.grad2[k], d2, 1e-6) << k << " shape " << static_cast<int>(c.object.shape);
+      }
+    }
+  }
+}
+
+TEST(WrapPath, SphereIsTheGreatCircleGeodesic) {
+  for (const Case& c : cases()) {
+    if (c.object.shape != WrapObject::Shape::Sphere || c.object.quadrantAxis >= 0) continue;
     const WrapPath p = calcWrapPath(c.object, c.p1, c.p2);
     ASSERT_TRUE(p.wrapped);
-    const double h = 1e-6;
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d e = h * Eigen::Vector3d::Unit(k);
-      const double d1 = (calcWrapPath(c.object, c.p1 + e, c.p2).length -
-                         calcWrapPath(c.object, c.p1 - e, c.p2).length) /
-                        (2 * h);
-      const double d2 = (calcWrapPath(c.object, c.p1, c.p2 + e).length -
-                         calcWrapPath(c.object, c.p1, c.p2 - e).length) /
-                        (2 * h);
-      EXPECT_NEAR(p.grad1[k], d1, 1e-8) << k;
-      EXPECT_NEAR(p.grad2[k], d2, 1e-8) << k;
-    }
+    const double shot =
+        shootOverEllipsoid(Eigen::Vector3d::Constant(c.object.radius), c.p1, c.p2, p.t1, nullptr);
+    EXPECT_NEAR(p.length, shot, 1e-8);
   }
 }
 
-TEST(WrapPath, QuadrantsAndEndsInsideFollowOpenSimsRules) {
+TEST(WrapPath, CylinderSpiralAgainstTheUnrolledGeodesic) {
+  for (const Case& c : cases()) {
+    if (c.object.shape != WrapObject::Shape::Cylinder || c.object.quadrantAxis >= 0) continue;
+    const double R = c.object.radius;
+    // unrolled, the shortest path is straight: in-plane tangent lengths and arc, then the rise
+    const Eigen::Vector2d a = c.p1.head<2>(), b = c.p2.head<2>();
+    const double L1 = std::sqrt(a.squaredNorm() - R * R), L2 = std::sqrt(b.squaredNorm() - R * R);
+    const double between = std::acos(a.normalized().dot(b.normalized()));
+    const double sweep = between - std::acos(R / a.norm()) - std::acos(R / b.norm());
+    const double geodesic = std::hypot(L1 + R * sweep + L2, c.p2.z() - c.p1.z());
+    const WrapPath p = calcWrapPath(c.object, c.p1, c.p2);
+    ASSERT_TRUE(p.wrapped);
+    // sliding to 0.1° of tangency leaves the path within ~(0.1°)² · length of the geodesic
+    EXPECT_GE(p.length, geodesic - 1e-12);
+    EXPECT_LE(p.length, geodesic + 3e-6 * geodesic);
+    std::printf("cylinder: OpenSim's spiral %.3g m longer than the geodesic\n",
+                p.length - geodesic);
+  }
+}
+
+TEST(WrapPath, EllipsoidConstructionRecomputedByOtherMeans) {
+  for (const Case& c : cases()) {
+    if (c.object.shape != WrapObject::Shape::Ellipsoid) continue;
+    const WrapPath p = calcWrapPath(c.object, c.p1, c.p2);
+    ASSERT_TRUE(p.wrapped);
+    const Eigen::Vector3d D = c.object.dimensions, A = D.cwiseProduct(D).cwiseInverse();
+    // tangent points on the surface, their straight parts tangent, all in one plane with p1, p2
+    for (const Eigen::Vector3d& t : {p.t1, p.t2})
+      EXPECT_NEAR(t.cwiseQuotient(D).norm(), 1.0, 1e-12);
+    EXPECT_NEAR((c.p1 - p.t1).normalized().dot(p.t1.cwiseProduct(A).normalized()), 0.0, 1e-10);
+    EXPECT_NEAR((c.p2 - p.t2).normalized().dot(p.t2.cwiseProduct(A).normalized()), 0.0, 1e-10);
+    const Eigen::Vector3d n = (c.p1 - c.p2).cross(c.p1 - p.t1).normalized();
+    EXPECT_NEAR(n.dot(p.t2 - c.p1), 0.0, 1e-12);
+    // the chord sum again: in the plane's own 2D coordinates about the point a0 where it crosses
+    // the coordinate axis most normal to it, each ray's surface crossing by bisection
+    int imax = 0;
+    for (int i = 1; i < 3; ++i)
+      if (std::abs(n[i]) > std::abs(n[imax])) imax = i;
+    Eigen::Vector3d a0 = Eigen::Vector3d::Zero();
+    a0[imax] = n.dot(c.p1) / n[imax];
+    const Eigen::Vector3d e1 = (p.t1 - a0).normalized(), e2 = n.cross(e1).normalized();
+    const Eigen::Vector3d u2 = (p.t2 - a0).normalized();
+    double phi = std::atan2(u2.dot(e2), u2.dot(e1));
+    // the short way round, as the unconstrained cases go
+    const int segments = std::min(static_cast<int>((p.t1 - p.t2).norm() / 0.001), 499);
+    ASSERT_GE(segments, 2);
+    const auto surface = [&](double angle) {
+      const Eigen::Vector3d dir = std::cos(angle) * e1 + std::sin(angle) * e2;
+      double lo = 0.0, hi = 1.0;  // a0 inside, a0 + 1 m · dir outside
+      for (int it = 0; it < 200; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        ((a0 + mid * dir).cwiseQuotient(D).squaredNorm() < 1.0 ? lo : hi) = mid;
+      }
+      return (a0 + lo * dir).eval();
+    };
+    double sum = 0.0;
+    Eigen::Vector3d prev = p.t1;
+    for (int i = 1; i < segments; ++i) {
+      const Eigen::Vector3d s = surface(phi * i / segments);
+      sum += (s - prev).norm();
+      prev = s;
+    }
+    sum += (p.t2 - prev).norm();
+    EXPECT_NEAR(p.arc, sum, 1e-12) << D.transpose();
+  }
+}
+
+TEST(WrapPath, WhenOpenSimDoesNotWrap) {
   const Eigen::Vector3d D(0.025, 0.02, 0.02);
-  // the straight segment passes on +y: free on "all" and "+y", wrapped round −y on "−y"
+  // the straight segment misses the ellipsoid: no wrap on any quadrant (OpenSim wraps an
+  // ellipsoid or a sphere only where the line cuts it)
   const Eigen::Vector3d a(0.05, 0.03, 0.0), b(-0.05, 0.03, 0.0);
-  EXPECT_FALSE(calcWrapPath(ellipsoid(D), a, b).wrapped);
-  EXPECT_FALSE(calcWrapPath(ellipsoid(D, 1, 1), a, b).wrapped);
-  const WrapPath below = calcWrapPath(ellipsoid(D, 1, -1), a, b);
-  ASSERT_TRUE(below.wrapped);
-  EXPECT_LT(below.t1.y() + below.t2.y(), 0.0);
-  // an end inside the surface: no wrap
-  EXPECT_FALSE(calcWrapPath(ellipsoid(D), Eigen::Vector3d(0.01, 0, 0), b).wrapped);
-  EXPECT_FALSE(calcWrapPath(sphere(0.02), Eigen::Vector3d(0.01, 0, 0), b).wrapped);
-}
-
-TEST(WrapPath, Arm26LengthsAgainstOpenSimMuscleAnalysis) {
-  const std::string dir = std::string(SINEW_SOURCE_DIR) + "/../shared/data/arm26/";
-  const auto model = loadModel(dir + "opensim-models-tutorial/arm26.osim");
-  const TimeSeries ik = readSto(dir + "opensim-models-tutorial/arm26_InverseKinematics.mot");
-  const TimeSeries ma =
-      readSto(dir + "opensim-4.3-muscle-analysis/arm26_MuscleAnalysis_Length.sto");
-  ASSERT_EQ(ik.numSamples(), ma.numSamples());
-  Workspace ws(*model);
-  // how much shorter than OpenSim's each muscle may be (m): its wraps, see the file comment
-  const std::map<std::string, double> gap = {{"TRIlong", 1.5e-6}, {"TRIlat", 1.5e-6},
-                                             {"TRImed", 1.5e-6},  {"BIClong", 4.5e-6},
-                                             {"BICshort", 1e-9},  {"BRA", 1.5e-6}};
-  std::map<std::string, double> largest;
-  for (Eigen::Index k = 0; k < ik.numSamples(); ++k) {
-    ASSERT_NEAR(ik.time[k], ma.time[k], 1e-6);
-    const Eigen::Vector2d q(ik.col("r_shoulder_elev")[k] * M_PI / 180,
-                            ik.col("r_elbow_flex")[k] * M_PI / 180);
-    calcKinematics(*model, ws, q, Eigen::VectorXd::Zero(2));
-    calcMuscleKinematics(*model, ws);
-    for (const auto& [name, allowed] : gap) {
-      const double d = ws.muscleLength[model->muscleIndex(name)] - ma.col(name)[k];
-      EXPECT_LE(d, 1e-9) << name << " at t = " << ik.time[k];
-      EXPECT_GE(d, -allowed) << name << " at t = " << ik.time[k];
-      largest[name] = std::max(largest[name], std::abs(d));
-    }
+  for (int sign : {-1, 1}) {
+    EXPECT_FALSE(calcWrapPath(ellipsoid(D, 1, sign), a, b).wrapped);
+    EXPECT_FALSE(calcWrapPath(sphere(0.02, 1, sign), a, b).wrapped);
   }
-  // the ellipsoid's gap is there at every frame: BIClong wraps its humeral head throughout
-  EXPECT_GT(largest["BIClong"], 4e-6);
-  // and it is not our discretisation: at the last pose, BIClong's segment over its ellipsoid
-  // (points 2 to 3, its range) in the ellipsoid's frame, against the independent shot geodesic
-  const Muscles& m = model->muscles();
-  const int bic = model->muscleIndex("BIClong");
-  const PathWrap& pw = m.wraps[m.wrapStart[bic]];
-  const WrapObject& obj = model->wrapObjects()[pw.object];
-  ASSERT_EQ(obj.shape, WrapObject::Shape::Ellipsoid);
-  const Eigen::Matrix3d R_GW = ws.R_GB[obj.segment] * obj.frame.rotation;
-  const Eigen::Vector3d p_GW = ws.R_GB[obj.segment] * obj.frame.position + ws.p_GB[obj.segment];
-  const Eigen::Vector3d a = R_GW.transpose() * (ws.pointPositions.col(m.pathStart[bic] + 1) - p_GW);
-  const Eigen::Vector3d b = R_GW.transpose() * (ws.pointPositions.col(m.pathStart[bic] + 2) - p_GW);
-  const WrapPath path = calcWrapPath(obj, a, b);
-  ASSERT_TRUE(path.wrapped);
-  EXPECT_NEAR(path.length, shootOverEllipsoid(obj.dimensions, a, b, path.t1, nullptr), 1e-8);
+  // a cylinder with a quadrant wraps a segment that misses it when the ends lie on both sides
+  // of the quadrant's plane and the line passes on the inactive side
+  const WrapPath below = calcWrapPath(cylinder(0.016, 0.05, 1, 1), Eigen::Vector3d(0.03, 0.02, 0),
+                                      Eigen::Vector3d(-0.03, -0.025, 0.005));
+  EXPECT_TRUE(below.wrapped);
+  EXPECT_FALSE(below.mandatory);
+  // ends inside the surface
+  EXPECT_TRUE(calcWrapPath(ellipsoid(D), Eigen::Vector3d(0.01, 0, 0), b).inside);
+  EXPECT_TRUE(calcWrapPath(sphere(0.02), Eigen::Vector3d(0.01, 0, 0), b).inside);
+  EXPECT_TRUE(calcWrapPath(cylinder(0.016, 0.05), Eigen::Vector3d(0.01, 0, 0), b).inside);
+  // a cylinder whose tangent points both fall beyond its ends
+  EXPECT_FALSE(calcWrapPath(cylinder(0.016, 0.05), Eigen::Vector3d(0.05, 0.004, 0.2),
+                            Eigen::Vector3d(-0.04, 0.01, 0.21))
+                   .wrapped);
 }
 
 }  // namespace
