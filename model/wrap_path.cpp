@@ -253,40 +253,44 @@ Result<T> ellipsoidWrap(const WrapObject& w, const V3<T>& P1, const V3<T>& P2) {
   // c1, the surface point that fixes the wrapping plane: the axial point where the line crosses
   // the coordinate plane most normal to it (closest surface point in that plane), the fan (the
   // mean direction from the chord's points to their closest surface points), or a blend
+  using std::abs;
   V3<T> mu = p1p2.normalized();
   int best = 0;
-  for (int i = 0; i < 3; ++i) mu[i] = T(std::abs(val(mu[i])));
+  for (int i = 0; i < 3; ++i) mu[i] = abs(mu[i]);
   for (int i = 1; i < 3; ++i)
     if (val(mu[i]) > val(mu[best])) best = i;
-  double muBest = val(mu[best]);
+  // the blend weights move with the line's direction: they are part of the length's gradient
+  T muBest = mu[best];
   const T tBest = -r1[best] / r1r2[best];
   V3<T> c1 = V3<T>::Zero();
-  if (muBest > kMuBlendMin) {
+  if (val(muBest) > kMuBlendMin) {
     const double t = val(tBest);
-    double s = 1.0;
+    T s = T(1.0);
     if (t < 0.0 || t > 1.0) {
-      s = 0.0;
+      s = T(0.0);
     } else if (t < kSvBoundaryBlend) {
-      s = t / kSvBoundaryBlend;
+      s = tBest / kSvBoundaryBlend;
     } else if (t > 1.0 - kSvBoundaryBlend) {
-      s = (1.0 - t) / kSvBoundaryBlend;
+      s = (1.0 - tBest) / kSvBoundaryBlend;
     }
-    if (s < 1.0) muBest = kMuBlendMin + s * (muBest - kMuBlendMin);
+    if (val(s) < 1.0) muBest = kMuBlendMin + s * (muBest - kMuBlendMin);
   }
-  if (muBest > kMuBlendMin) c1 = closestOnEllipsoid<T>(a, V3<T>(r1 + tBest * r1r2), best);
-  double fanWeight = -INFINITY;
-  if (muBest < kMuBlendMax) {
+  if (val(muBest) > kMuBlendMin) c1 = closestOnEllipsoid<T>(a, V3<T>(r1 + tBest * r1r2), best);
+  bool fanWeighed = false;
+  T fanWeight = T(0.0);
+  if (val(muBest) < kMuBlendMax) {
     V3<T> sum = V3<T>::Zero();
     for (int i = 1; i < kFanSamples - 1; ++i) {
       const V3<T> sv = r1 + (double(i) / kFanSamples) * r1r2;
       sum += (closestOnEllipsoid<T>(a, sv, -1) - sv).normalized();
     }
     const V3<T> fan = closestOnEllipsoid<T>(a, V3<T>(r1 + 0.5 * r1r2 + sum.normalized()), -1);
-    if (muBest <= kMuBlendMin) {
+    fanWeighed = true;
+    if (val(muBest) <= kMuBlendMin) {
       c1 = fan;
-      fanWeight = 1.0;
+      fanWeight = T(1.0);
     } else {
-      const double tt = (muBest - kMuBlendMin) / (kMuBlendMax - kMuBlendMin);
+      const T tt = (muBest - kMuBlendMin) / (kMuBlendMax - kMuBlendMin);
       c1 = closestOnEllipsoid<T>(a, V3<T>(tt * c1 + (1.0 - tt) * fan), -1);
       fanWeight = 1.0 - tt;
     }
@@ -298,10 +302,9 @@ Result<T> ellipsoidWrap(const WrapObject& w, const V3<T>& P1, const V3<T>& P2) {
   if (axis >= 0 && dsign(val(c1[axis])) != sign) {
     c1[axis] = -c1[axis];
     start = Eigen::Vector3d(val(c1[0]), val(c1[1]), val(c1[2]));
-    if (fanWeight == -INFINITY)
-      fanWeight = 1.0 - (muBest - kMuBlendMin) / (kMuBlendMax - kMuBlendMin);
-    fanWeight = std::min(fanWeight, 1.0);
-    if (fanWeight > 0.0) {
+    if (!fanWeighed) fanWeight = 1.0 - (muBest - kMuBlendMin) / (kMuBlendMax - kMuBlendMin);
+    if (val(fanWeight) > 1.0) fanWeight = T(1.0);
+    if (val(fanWeight) > 0.0) {
       c1[axis] *= 1.0 - fanWeight;
       c1 = closestOnEllipsoid<T>(a, c1, -1);
     }

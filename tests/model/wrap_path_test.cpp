@@ -350,8 +350,8 @@ TEST(WrapPath, WhenOpenSimDoesNotWrap) {
   }
   // a cylinder with a quadrant wraps a segment that misses it when the ends lie on both sides
   // of the quadrant's plane and the line passes on the inactive side
-  const WrapPath below = calcWrapPath(cylinder(0.016, 0.05, 1, 1), Eigen::Vector3d(0.03, 0.02, 0),
-                                      Eigen::Vector3d(-0.03, -0.025, 0.005));
+  const WrapPath below = calcWrapPath(cylinder(0.016, 0.05, 1, 1), Eigen::Vector3d(0.03, 0.01, 0),
+                                      Eigen::Vector3d(0.01, -0.03, 0.005));
   EXPECT_TRUE(below.wrapped);
   EXPECT_FALSE(below.mandatory);
   // ends inside the surface
