@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace sinew {
 namespace {
@@ -26,6 +27,10 @@ using V3 = Eigen::Matrix<T, 3, 1>;
 
 inline double val(double x) { return x; }
 inline double val(const AD& x) { return x.value(); }
+template <class T>
+Eigen::Vector3d value(const V3<T>& x) {
+  return Eigen::Vector3d(val(x[0]), val(x[1]), val(x[2]));
+}
 
 // OpenSim's SimmMacros: ROUNDOFF_ERROR and DSIGN (0 counts as positive)
 constexpr double kRoundoff = 2e-13;
@@ -181,17 +186,25 @@ V3<T> tangentInPlane(const Eigen::Vector3d& a, const V3<T>& p, const V3<T>& n, c
   return (vp - start).squaredNorm() <= (vm - start).squaredNorm() ? xp : xm;
 }
 
+/** A quantity in the scalar type from its value and its partial derivatives in `n` parameters
+ * given in the scalar type: the chain rule's last step. */
+inline double fromPartials(double value, const double*, const double*, int) { return value; }
+inline AD fromPartials(double value, const double* partial, const AD* param, int n) {
+  AD r(value, Eigen::Matrix<double, 6, 1>::Zero());
+  for (int i = 0; i < n; ++i) r.derivatives() += partial[i] * param[i].derivatives();
+  return r;
+}
+
 /** CalcDistanceOnEllipsoid: the polyline r1 -> r2 over the ellipse in the plane (vs, vs4),
  * int(|r1 − r2| / 1 mm) chords (at most 499), its points where rays from a0 (the plane's
- * crossing of the coordinate axis most normal to it) at equal angle steps meet the surface. */
+ * crossing of the coordinate axis most normal to it) at equal angle steps meet the surface.
+ * The sum runs in the plane's coordinates (e1 = a0 -> r1, e2 ⟂ e1) in plain doubles, with the
+ * partial derivatives in its ten parameters by a reverse sweep; the parameters carry the rest. */
 template <class T>
 T chordSumOnEllipsoid(const Eigen::Vector3d& a, double factor, const V3<T>& r1, const V3<T>& r2,
-                      const V3<T>& vs, const T& vs4, bool farSide, V3<T>* first, V3<T>* last,
-                      int* interior) {
+                      const V3<T>& vs, const T& vs4, bool farSide, Eigen::Vector3d* first,
+                      Eigen::Vector3d* last, int* interior) {
   using std::acos;
-  using std::cos;
-  using std::sin;
-  using std::sqrt;
   const T chord = (r1 - r2).norm();
   if (interior) *interior = 0;
   if (val(chord) / factor < kSegment) return chord;
@@ -202,28 +215,77 @@ T chordSumOnEllipsoid(const Eigen::Vector3d& a, double factor, const V3<T>& r1, 
     if (std::abs(val(vs[i])) > std::abs(val(vs[imax]))) imax = i;
   V3<T> a0 = V3<T>::Zero();
   a0[imax] = -vs4 / vs[imax];
-  const V3<T> ar1 = (r1 - a0).normalized(), ar2 = (r2 - a0).normalized();
-  const T dot = ar1.dot(ar2);
+  const V3<T> d1 = r1 - a0, d2 = r2 - a0;
+  const T rho1 = d1.norm();
+  const V3<T> e1 = d1 / rho1, u2 = d2.normalized();
+  const T dot = e1.dot(u2);
   const T phi0 = acos(val(dot) > 1.0 ? T(1.0) : val(dot) < -1.0 ? T(-1.0) : dot);
-  const T dphi = farSide ? T(-(2 * M_PI - phi0) / double(n)) : T(phi0 / double(n));
-  const V3<T> vsz = ar1.cross(ar2).normalized();
-  const V3<T> vsy = vsz.cross(ar1);
-  const V3<T> f2 = a0.cwiseQuotient(a.cast<T>());
-  const T cc = f2.squaredNorm() - 1.0;
-  T length = T(0.0);
-  V3<T> prev = r1;
-  for (int i = 0; i + 1 < n; ++i) {
-    const T phi = double(i + 1) * dphi;
-    const V3<T> r = cos(phi) * ar1 + sin(phi) * vsy;
-    const V3<T> f1 = r.cwiseQuotient(a.cast<T>());
-    const T aa = f1.squaredNorm(), bb = 2.0 * f1.dot(f2);
-    const V3<T> s = a0 + ((-bb + sqrt(bb * bb - 4.0 * aa * cc)) / (2.0 * aa)) * r;
-    if (i == 0 && first) *first = s;
-    if (i + 2 == n && last) *last = s;
-    length += (s - prev).norm();
-    prev = s;
+  const V3<T> e2 = e1.cross(u2).normalized().cross(e1);
+  // a point c e1 + s e2 of a ray meets the surface at m(c, s) along it: the positive root of
+  // aa m² + bb m + cc = 0, aa = A11 c² + 2 A12 c s + A22 s², bb = 2 (B1 c + B2 s)
+  const V3<T> ea = e1.cwiseQuotient(a.cast<T>()), fa = e2.cwiseQuotient(a.cast<T>()),
+              oa = a0.cwiseQuotient(a.cast<T>());
+  const T param[10] = {farSide ? T(-(2 * M_PI - phi0) / double(n)) : T(phi0 / double(n)),
+                       ea.squaredNorm(),
+                       ea.dot(fa),
+                       fa.squaredNorm(),
+                       ea.dot(oa),
+                       fa.dot(oa),
+                       oa.squaredNorm() - 1.0,
+                       rho1,
+                       d2.dot(e1),
+                       d2.dot(e2)};
+  double p[10];
+  for (int i = 0; i < 10; ++i) p[i] = val(param[i]);
+  const double dphi = p[0], A11 = p[1], A12 = p[2], A22 = p[3], B1 = p[4], B2 = p[5], cc = p[6];
+  // forward: the interior points (x_i, y_i), i = 1 .. n−1, between (ρ1, 0) and r2's (x2, y2)
+  thread_local std::vector<double> xs, ys, ms, cs, ss, sq;
+  xs.resize(n + 1), ys.resize(n + 1), ms.resize(n + 1), cs.resize(n + 1), ss.resize(n + 1);
+  sq.resize(n + 1);
+  xs[0] = p[7], ys[0] = 0.0, xs[n] = p[8], ys[n] = p[9];
+  for (int i = 1; i < n; ++i) {
+    const double c = std::cos(i * dphi), s = std::sin(i * dphi);
+    const double aa = A11 * c * c + 2 * A12 * c * s + A22 * s * s, bb = 2 * (B1 * c + B2 * s);
+    const double root = std::sqrt(bb * bb - 4 * aa * cc), m = (-bb + root) / (2 * aa);
+    cs[i] = c, ss[i] = s, ms[i] = m, sq[i] = root;
+    xs[i] = m * c, ys[i] = m * s;
   }
-  return length + (r2 - prev).norm();
+  double length = 0.0;
+  double g[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  thread_local std::vector<double> gx, gy;
+  gx.assign(n + 1, 0.0), gy.assign(n + 1, 0.0);
+  for (int i = 0; i < n; ++i) {
+    const double dx = xs[i + 1] - xs[i], dy = ys[i + 1] - ys[i], l = std::hypot(dx, dy);
+    length += l;
+    gx[i + 1] += dx / l, gy[i + 1] += dy / l, gx[i] -= dx / l, gy[i] -= dy / l;
+  }
+  g[7] = gx[0], g[8] = gx[n], g[9] = gy[n];
+  // reverse: each interior point's pull back onto dphi and the ray coefficients
+  for (int i = 1; i < n; ++i) {
+    const double c = cs[i], s = ss[i], m = ms[i], root = sq[i];
+    const double aa = A11 * c * c + 2 * A12 * c * s + A22 * s * s, bb = 2 * (B1 * c + B2 * s);
+    const double gm = gx[i] * c + gy[i] * s;
+    const double dmdb = (-1.0 + bb / root) / (2 * aa), dmda = -cc / (aa * root) - m / aa,
+                 dmdc = -1.0 / root;
+    double gc = gx[i] * m, gs = gy[i] * m;
+    gc += gm * (dmda * (2 * A11 * c + 2 * A12 * s) + dmdb * 2 * B1);
+    gs += gm * (dmda * (2 * A12 * c + 2 * A22 * s) + dmdb * 2 * B2);
+    g[0] += i * (-gc * s + gs * c);
+    g[1] += gm * dmda * c * c;
+    g[2] += gm * dmda * 2 * c * s;
+    g[3] += gm * dmda * s * s;
+    g[4] += gm * dmdb * 2 * c;
+    g[5] += gm * dmdb * 2 * s;
+    g[6] += gm * dmdc;
+  }
+  const auto at = [&](int i) {
+    const Eigen::Vector3d o(val(a0[0]), val(a0[1]), val(a0[2])),
+        u(val(e1[0]), val(e1[1]), val(e1[2])), v(val(e2[0]), val(e2[1]), val(e2[2]));
+    return (o + xs[i] * u + ys[i] * v).eval();
+  };
+  if (first && n > 1) *first = at(1);
+  if (last && n > 1) *last = at(n - 1);
+  return fromPartials(length, g, param, 10);
 }
 
 template <class T>
@@ -314,16 +376,16 @@ Result<T> ellipsoidWrap(const WrapObject& w, const V3<T>& P1, const V3<T>& P2) {
   const T vs4 = -vs.dot(c1);
   out.r1 = std::abs(p1e) < 0.0001 ? p1 : tangentInPlane<T>(a, p1, vs, vs4, start);
   out.r2 = std::abs(p2e) < 0.0001 ? p2 : tangentInPlane<T>(a, p2, vs, vs4, start);
-  V3<T> w1, w2;
+  Eigen::Vector3d w1, w2;
   int interior = 0;
   out.arc = chordSumOnEllipsoid<T>(a, factor, out.r1, out.r2, vs, vs4, false, &w1, &w2, &interior);
   if (axis >= 0 && interior > 0) {
     // the short way round doubles back at an end: OpenSim goes the long way round instead
-    const auto dir = [](const V3<T>& from, const V3<T>& to) {
-      const V3<T> d = to - from;
-      return Eigen::Vector3d(val(d[0]), val(d[1]), val(d[2])).normalized();
+    const auto dir = [](const V3<T>& from, const Eigen::Vector3d& to) {
+      return (to - Eigen::Vector3d(val(from[0]), val(from[1]), val(from[2]))).normalized();
     };
-    if (dir(out.r1, p1).dot(dir(out.r1, w1)) > 0.0 || dir(out.r2, p2).dot(dir(out.r2, w2)) > 0.0)
+    if (dir(out.r1, value(p1)).dot(dir(out.r1, w1)) > 0.0 ||
+        dir(out.r2, value(p2)).dot(dir(out.r2, w2)) > 0.0)
       out.arc = chordSumOnEllipsoid<T>(a, factor, out.r1, out.r2, vs, vs4, true, nullptr, nullptr,
                                        nullptr);
   }
