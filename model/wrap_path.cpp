@@ -90,19 +90,26 @@ void closestOnEllipse(double a, double b, const T& u, const T& v, T& x, T& y) {
     }
     return;
   }
-  const T a2u2 = a2 * u * u, b2v2 = b2 * v * v;
-  T t = val((u / a) * (u / a) + (v / b) * (v / b)) < 1.0 ? T(0.0)
-                                                         : T(std::max(a, b) * sqrt(u * u + v * v));
-  T P = t + a2, Q = t + b2;
+  // Newton with the iterate's derivatives in (u, v) alone (OpenSim's length is a function of
+  // the iterate it stops at, a little off the root, so the root's implicit derivative would be
+  // a little off too); the six-coordinate derivatives follow by the chain rule
+  using D2 = Eigen::AutoDiffScalar<Eigen::Vector2d>;
+  const D2 uu(val(u), 2, 0), vv(val(v), 2, 1);
+  const D2 a2u2 = a2 * uu * uu, b2v2 = b2 * vv * vv;
+  D2 t = (val(u) / a) * (val(u) / a) + (val(v) / b) * (val(v) / b) < 1.0
+             ? D2(0.0, Eigen::Vector2d::Zero())
+             : D2(std::max(a, b) * sqrt(uu * uu + vv * vv));
+  D2 P = t + a2, Q = t + b2;
   for (int i = 0; i < 64; ++i) {
     P = t + a2;
     Q = t + b2;
-    const T f = P * P * Q * Q - a2u2 * Q * Q - b2v2 * P * P;
-    if (std::abs(val(f)) < 1e-9) break;
+    const D2 f = P * P * Q * Q - a2u2 * Q * Q - b2v2 * P * P;
+    if (std::abs(f.value()) < 1e-9) break;
     t -= f / (2.0 * (P * Q * (P + Q) - a2u2 * Q - b2v2 * P));
   }
-  x = a2 * u / P;
-  y = b2 * v / Q;
+  const D2 xd = a2 * uu / P, yd = b2 * vv / Q;
+  x = xd.value() + xd.derivatives()[0] * (u - val(u)) + xd.derivatives()[1] * (v - val(v));
+  y = yd.value() + yd.derivatives()[0] * (u - val(u)) + yd.derivatives()[1] * (v - val(v));
 }
 
 /** The point of the ellipsoid with semi-axes `a` closest to `p`; `axis` >= 0 reduces it to the
@@ -136,20 +143,27 @@ V3<T> closestOnEllipsoid(const Eigen::Vector3d& a, const V3<T>& p, int axis) {
     closestOnEllipse(a[0], a[1], p[0], p[1], x[0], x[1]);
     return x;
   }
-  const Eigen::Vector3d a2 = a.cwiseProduct(a);
-  const T a2u2 = a2[0] * p[0] * p[0], b2v2 = a2[1] * p[1] * p[1], c2w2 = a2[2] * p[2] * p[2];
-  T t = val(p.cwiseQuotient(a.cast<T>()).squaredNorm()) < 1.0 ? T(0.0) : T(a.maxCoeff() * p.norm());
+  // as for the ellipse: Newton with the iterate's derivatives in p alone, then the chain rule
+  using D3 = Eigen::AutoDiffScalar<Eigen::Vector3d>;
+  const Eigen::Vector3d a2 = a.cwiseProduct(a), pv = value(p);
+  const D3 u(pv[0], 3, 0), v(pv[1], 3, 1), w(pv[2], 3, 2);
+  const D3 a2u2 = a2[0] * u * u, b2v2 = a2[1] * v * v, c2w2 = a2[2] * w * w;
+  D3 t = pv.cwiseQuotient(a).squaredNorm() < 1.0 ? D3(0.0, Eigen::Vector3d::Zero())
+                                                 : D3(a.maxCoeff() * sqrt(u * u + v * v + w * w));
   for (int i = 0; i < 64; ++i) {
-    const T P = t + a2[0], Q = t + a2[1], R = t + a2[2];
-    const T f =
+    const D3 P = t + a2[0], Q = t + a2[1], R = t + a2[2];
+    const D3 f =
         P * P * Q * Q * R * R - a2u2 * Q * Q * R * R - b2v2 * P * P * R * R - c2w2 * P * P * Q * Q;
-    if (std::abs(val(f)) < 1e-9 || i == 63) {
-      x << a2[0] * p[0] / P, a2[1] * p[1] / Q, a2[2] * p[2] / R;
+    if (std::abs(f.value()) < 1e-9 || i == 63) {
+      const D3 xd[3] = {a2[0] * u / P, a2[1] * v / Q, a2[2] * w / R};
+      for (int k = 0; k < 3; ++k) {
+        x[k] = T(xd[k].value());
+        for (int j = 0; j < 3; ++j) x[k] += xd[k].derivatives()[j] * (p[j] - pv[j]);
+      }
       return x;
     }
-    const T fp = 2.0 * (P * Q * R * (Q * R + P * R + P * Q) - a2u2 * Q * R * (Q + R) -
-                        b2v2 * P * R * (P + R) - c2w2 * P * Q * (P + Q));
-    t -= f / fp;
+    t -= f / (2.0 * (P * Q * R * (Q * R + P * R + P * Q) - a2u2 * Q * R * (Q + R) -
+                     b2v2 * P * R * (P + R) - c2w2 * P * Q * (P + Q)));
   }
   return x;
 }
@@ -243,8 +257,13 @@ T chordSumOnEllipsoid(const Eigen::Vector3d& a, double factor, const V3<T>& r1, 
   xs.resize(n + 1), ys.resize(n + 1), ms.resize(n + 1), cs.resize(n + 1), ss.resize(n + 1);
   sq.resize(n + 1);
   xs[0] = p[7], ys[0] = 0.0, xs[n] = p[8], ys[n] = p[9];
+  // cos and sin of i·dphi by rotating one step at a time (rounding ~1e-16 per step)
+  const double cstep = std::cos(dphi), sstep = std::sin(dphi);
+  double c = 1.0, s = 0.0;
   for (int i = 1; i < n; ++i) {
-    const double c = std::cos(i * dphi), s = std::sin(i * dphi);
+    const double cn = c * cstep - s * sstep;
+    s = s * cstep + c * sstep;
+    c = cn;
     const double aa = A11 * c * c + 2 * A12 * c * s + A22 * s * s, bb = 2 * (B1 * c + B2 * s);
     const double root = std::sqrt(bb * bb - 4 * aa * cc), m = (-bb + root) / (2 * aa);
     cs[i] = c, ss[i] = s, ms[i] = m, sq[i] = root;
@@ -255,7 +274,7 @@ T chordSumOnEllipsoid(const Eigen::Vector3d& a, double factor, const V3<T>& r1, 
   thread_local std::vector<double> gx, gy;
   gx.assign(n + 1, 0.0), gy.assign(n + 1, 0.0);
   for (int i = 0; i < n; ++i) {
-    const double dx = xs[i + 1] - xs[i], dy = ys[i + 1] - ys[i], l = std::hypot(dx, dy);
+    const double dx = xs[i + 1] - xs[i], dy = ys[i + 1] - ys[i], l = std::sqrt(dx * dx + dy * dy);
     length += l;
     gx[i + 1] += dx / l, gy[i + 1] += dy / l, gx[i] -= dx / l, gy[i] -= dy / l;
   }

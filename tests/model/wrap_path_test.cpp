@@ -5,7 +5,7 @@
 // differences of those lengths in the coordinates (h = 1e-6 rad; OpenSim's ellipsoid length
 // jumps by ~1e-8 m where its chord count changes, so a frame whose one-sided differences
 // disagree is skipped and the skipped share is bounded); (3) each wrap's length gradient against
-// central differences in p1, p2; (4) an independent numerical geodesic where OpenSim's path is
+// central differences in p1, p2 (h = 1e-6 m); (4) an independent numerical geodesic where OpenSim's path is
 // one: the sphere's great circle against a shot geodesic (RK4 on the geodesic ODE), the
 // cylinder's adjusted spiral against the unrolled straight line; (5) the ellipsoid's
 // construction evaluated again by other means: tangency and the wrapping plane checked on the
@@ -245,7 +245,7 @@ TEST(WrapPath, LengthGradientMatchesCentralDifferences) {
     {
       const WrapPath p = calcWrapPath(c.object, c.p1, c.p2);
       ASSERT_TRUE(p.wrapped) << static_cast<int>(c.object.shape);
-      const double h = 1e-7;
+      const double h = 1e-6;
       for (int k = 0; k < 3; ++k) {
         const Eigen::Vector3d e = h * Eigen::Vector3d::Unit(k);
         const double d1 = (calcWrapPath(c.object, c.p1 + e, c.p2).length -
