@@ -307,6 +307,62 @@ T chordSumOnEllipsoid(const Eigen::Vector3d& a, double factor, const V3<T>& r1, 
   return fromPartials(length, g, param, 10);
 }
 
+/** The fan: the sum over the points r1 + (i/300)(r2 − r1), i = 1 .. 298, of the unit vector from
+ * each to its closest surface point. In plain doubles, each closest point's Newton started
+ * from the previous sample's root and run to convergence (OpenSim starts each from 0 and stops
+ * at |f| < 1e-9: the same root within that tolerance), the derivatives by the implicit function
+ * theorem accumulated into the sum's Jacobians in r1 and r2. */
+template <class T>
+V3<T> fanSum(const Eigen::Vector3d& a, const V3<T>& R1, const V3<T>& R2) {
+  const Eigen::Vector3d r1 = value(R1), r2 = value(R2), a2 = a.cwiseProduct(a);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d M1 = Eigen::Matrix3d::Zero(), M2 = Eigen::Matrix3d::Zero();
+  double t = 0.0;
+  for (int i = 1; i < kFanSamples - 1; ++i) {
+    const double s = double(i) / kFanSamples;
+    const Eigen::Vector3d x = r1 + s * (r2 - r1);
+    Eigen::Vector3d c;
+    Eigen::Matrix3d J;  // ∂c/∂x
+    if ((x.array().abs() <= kRoundoff).any()) {
+      // a coordinate plane: OpenSim's 2D special case (values only; a measure-zero case)
+      c = closestOnEllipsoid<double>(a, x, -1);
+      J.setZero();
+    } else {
+      // g(t) = Σ a²x²/(t + a²)² − 1 = 0, t > −min a² (inside: t < 0), Newton from the last root
+      const Eigen::Array3d ax2 = a2.array() * x.array().square();
+      for (int it = 0; it < 50; ++it) {
+        const Eigen::Array3d q = 1.0 / (t + a2.array());
+        const double g = (ax2 * q * q).sum() - 1.0, gt = -2.0 * (ax2 * q * q * q).sum();
+        const double step = g / gt;
+        t = std::max(t - step, 0.5 * (t - a2.minCoeff()));  // stay right of the pole
+        if (std::abs(step) < 1e-15 * (1.0 + std::abs(t))) break;
+      }
+      const Eigen::Array3d q = 1.0 / (t + a2.array());
+      c = (a2.array() * x.array() * q).matrix();
+      const double gt = -2.0 * (ax2 * q * q * q).sum();
+      const Eigen::Vector3d gx = (2.0 * a2.array() * x.array() * q * q).matrix();
+      const Eigen::Vector3d dcdt = (-a2.array() * x.array() * q * q).matrix();
+      J = (a2.array() * q).matrix().asDiagonal();
+      J -= dcdt * (gx / gt).transpose();
+    }
+    const Eigen::Vector3d d = c - x;
+    const double n = d.norm();
+    const Eigen::Vector3d u = d / n;
+    // ∂u/∂x = (I − uuᵀ)(J − I)/|d|
+    const Eigen::Matrix3d du =
+        (Eigen::Matrix3d::Identity() - u * u.transpose()) * (J - Eigen::Matrix3d::Identity()) / n;
+    sum += u;
+    M1 += (1.0 - s) * du;
+    M2 += s * du;
+  }
+  V3<T> out;
+  for (int k = 0; k < 3; ++k) {
+    out[k] = T(sum[k]);
+    for (int j = 0; j < 3; ++j) out[k] += M1(k, j) * (R1[j] - r1[j]) + M2(k, j) * (R2[j] - r2[j]);
+  }
+  return out;
+}
+
 template <class T>
 Result<T> ellipsoidWrap(const WrapObject& w, const V3<T>& P1, const V3<T>& P2) {
   using std::sqrt;
@@ -360,11 +416,7 @@ Result<T> ellipsoidWrap(const WrapObject& w, const V3<T>& P1, const V3<T>& P2) {
   bool fanWeighed = false;
   T fanWeight = T(0.0);
   if (val(muBest) < kMuBlendMax) {
-    V3<T> sum = V3<T>::Zero();
-    for (int i = 1; i < kFanSamples - 1; ++i) {
-      const V3<T> sv = r1 + (double(i) / kFanSamples) * r1r2;
-      sum += (closestOnEllipsoid<T>(a, sv, -1) - sv).normalized();
-    }
+    const V3<T> sum = fanSum<T>(a, r1, r2);
     const V3<T> fan = closestOnEllipsoid<T>(a, V3<T>(r1 + 0.5 * r1r2 + sum.normalized()), -1);
     fanWeighed = true;
     if (val(muBest) <= kMuBlendMin) {
