@@ -45,7 +45,7 @@ V3<T> normalizedOrZero(const V3<T>& v) {
 template <class T>
 struct Result {
   bool wrapped = false, mandatory = false, inside = false;
-  V3<T> r1, r2;
+  V3<T> r1 = V3<T>::Zero(), r2 = V3<T>::Zero();
   T arc = T(0.0);
 };
 
@@ -763,26 +763,37 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
   return out;
 }
 
+template <class T>
+Result<T> wrapOf(const WrapObject& w, const V3<T>& a, const V3<T>& b) {
+  switch (w.shape) {
+    case WrapObject::Shape::Cylinder:
+      return cylinderWrap<T>(w, a, b);
+    case WrapObject::Shape::Sphere:
+      return sphereWrap<T>(w, a, b);
+    case WrapObject::Shape::Ellipsoid:
+      break;
+  }
+  return ellipsoidWrap<T>(w, a, b);
+}
+
 }  // namespace
 
 WrapPath calcWrapPath(const WrapObject& w, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2) {
+  // plain doubles first: most segments a wrap is tried on do not wrap, and those need no
+  // derivatives (the differentiated pass takes the same branches: its values are the same
+  // operations on the same numbers)
+  const Result<double> plain = wrapOf<double>(w, p1, p2);
+  if (!plain.wrapped) {
+    WrapPath out;
+    out.inside = plain.inside;
+    return out;
+  }
   V3<AD> a, b;
   for (int k = 0; k < 3; ++k) {
     a[k] = AD(p1[k], 6, k);
     b[k] = AD(p2[k], 6, 3 + k);
   }
-  Result<AD> r;
-  switch (w.shape) {
-    case WrapObject::Shape::Cylinder:
-      r = cylinderWrap<AD>(w, a, b);
-      break;
-    case WrapObject::Shape::Sphere:
-      r = sphereWrap<AD>(w, a, b);
-      break;
-    case WrapObject::Shape::Ellipsoid:
-      r = ellipsoidWrap<AD>(w, a, b);
-      break;
-  }
+  const Result<AD> r = wrapOf<AD>(w, a, b);
   WrapPath out;
   out.inside = r.inside;
   if (!r.wrapped) return out;
