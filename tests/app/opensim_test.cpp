@@ -103,9 +103,10 @@ INSTANTIATE_TEST_SUITE_P(
         SoCase{"physiological",
                "--opensim-setup " + tutorialWithoutMinimumActivation() +
                    "arm26_Setup_StaticOptimization.xml",
-               // activations: 0.0263 (BIClong, t = 0.367 s) since BIClong's path over its
-               // ellipsoid is the geodesic, within 4.4 µm of OpenSim 4.3's length; OpenSim's own
-               // path lies in a plane it chooses, so its shoulder moment arm differs slightly
+               // activations: 0.0263 (BIClong, t = 0.367 s), the same with BIClong's length now
+               // OpenSim 4.3's own to 2e-9 m (model/wrap_path.h), so not the path's length:
+               // sinew's moment arms are −∂l/∂q, OpenSim's come from its force directions with
+               // the tangent points fixed on the wrap body
                kTutorial + "PhysiologicalResults/arm26_StaticOptimization", 6.5, 0.03},
         SoCase{"nonphysiological",
                tutorialWithoutMinimumActivation() + "arm26.osim " + kTutorial +
