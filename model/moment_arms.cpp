@@ -32,7 +32,6 @@ struct Node {
 
 /** A wrap placed on the path: its result on the segment a -> b (ground) it was computed on. */
 struct Placed {
-  bool on = false;
   WrapPath path;
   Eigen::Matrix3d R_GW = Eigen::Matrix3d::Identity();
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
@@ -116,7 +115,6 @@ void calcMuscleKinematics(const Model& model, Workspace& ws) {
         nodes.erase(
             std::remove_if(nodes.begin(), nodes.end(), [&](const Node& n) { return n.wrap == wi; }),
             nodes.end());
-        placed[wi].on = false;
         const Eigen::Matrix3d R_GW = ws.R_GB[obj.segment] * obj.frame.rotation;
         const Eigen::Vector3d p_GW =
             ws.R_GB[obj.segment] * obj.frame.position + ws.p_GB[obj.segment];
@@ -147,7 +145,6 @@ void calcMuscleKinematics(const Model& model, Workspace& ws) {
         }
         if (bestAt < 0) continue;
         Placed& pl = placed[wi];
-        pl.on = true;
         pl.path = best;
         pl.R_GW = R_GW;
         pl.segment = obj.segment;
@@ -172,7 +169,6 @@ void calcMuscleKinematics(const Model& model, Workspace& ws) {
         nodes.erase(
             std::remove_if(nodes.begin(), nodes.end(), [&](const Node& n) { return n.wrap == 0; }),
             nodes.end());
-        placed[0].on = false;
       }
     }
     // length: OpenSim's sum over the final path; forces per unit tension: a wrap whose
