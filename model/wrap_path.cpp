@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 namespace sinew {
@@ -738,26 +739,77 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
   const auto outside = [&](const V3<T>& r) { return val(r[2]) < -halfL || val(r[2]) > halfL; };
   if (outside(out.r1) && outside(out.r2)) return Result<T>();
   // the spiral (helix) between the tangent points, which slide until the straight parts meet
-  // the spiral's first and last chords (2 mm apart) within 0.1° (at most 100 times)
+  // the spiral's first and last chords (2 mm apart) within 0.1° (at most 100 times). A slide
+  // moves a tangent point along its line of tangency (its height alone), so the spiral's plan
+  // (the radial directions, the angle, the axis of turn) is fixed before the loop
   const double sense = longWrap ? -1.0 : 1.0;
+  const V3<T> uu(out.r1[0] / R, out.r1[1] / R, T(0.0)), vv(out.r2[0] / R, out.r2[1] / R, T(0.0));
+  const T c = uu.dot(vv) / (uu.norm() * vv.norm());
+  T theta = acos(val(c) > 1.0 ? T(1.0) : val(c) < -1.0 ? T(-1.0) : c);
+  if (longWrap) theta = 2 * M_PI - theta;
+  const V3<T> ax = normalizedOrZero<T>(V3<T>(uu.cross(vv)));
+  // the slides in plain doubles, the chord count and which ends moved kept for the derivatives
+  struct Slide {
+    int segments;
+    bool moved1, moved2;
+  };
+  Slide slides[100];
+  int count = 0;
+  const Eigen::Vector3d q1 = value(p1), q2 = value(p2), u = value(uu), axis1 = value(ax);
+  const double angle = val(theta);
+  Eigen::Vector3d r1 = value(out.r1), r2 = value(out.r2);
+  double arc = 0.0;
   for (int iterations = 0;; ++iterations) {
-    const V3<T> r1a_(T(0.0), T(0.0), out.r1[2]), r2a_(T(0.0), T(0.0), out.r2[2]);
-    const V3<T> axial = r2a_ - r1a_;
-    const V3<T> uu = (out.r1 - r1a_) / R, vv = (out.r2 - r2a_) / R;
-    const T c = uu.dot(vv) / (uu.norm() * vv.norm());
-    T theta = acos(val(c) > 1.0 ? T(1.0) : val(c) < -1.0 ? T(-1.0) : c);
-    if (longWrap) theta = 2 * M_PI - theta;
-    out.arc = sqrt(R * theta * (R * theta) + axial.squaredNorm());
+    const Eigen::Vector3d r1a_(0.0, 0.0, r1[2]), axial = Eigen::Vector3d(0.0, 0.0, r2[2]) - r1a_;
+    arc = std::sqrt(R * angle * (R * angle) + axial.squaredNorm());
     if (iterations >= 100) break;
-    const int segments = std::max(1, static_cast<int>(val(out.arc) / kCylinderSegment));
+    const int segments = std::max(1, static_cast<int>(arc / kCylinderSegment));
     if (segments < 2) break;
-    const V3<T> ax = normalizedOrZero<T>(V3<T>(uu.cross(vv)));
     const double t = 1.0 / segments;
-    const V3<T> w1 = spiralPoint<T>(R, r1a_, axial, ax, uu, sense, t, theta);
-    const V3<T> w2 = spiralPoint<T>(R, r1a_, axial, ax, uu, sense, 1.0 - t, theta);
-    const bool moved1 = adjustTangentPoint<T>(p1, out.r1, w1);
-    const bool moved2 = adjustTangentPoint<T>(p2, out.r2, w2);
+    const Eigen::Vector3d w1 = spiralPoint<double>(R, r1a_, axial, axis1, u, sense, t, angle);
+    const Eigen::Vector3d w2 = spiralPoint<double>(R, r1a_, axial, axis1, u, sense, 1.0 - t, angle);
+    const bool moved1 = adjustTangentPoint<double>(q1, r1, w1);
+    const bool moved2 = adjustTangentPoint<double>(q2, r2, w2);
     if (!moved1 && !moved2) break;
+    slides[count++] = {segments, moved1, moved2};
+  }
+  if constexpr (std::is_same_v<T, double>) {
+    out.r1 = r1;
+    out.r2 = r2;
+    out.arc = arc;
+  } else {
+    // For a given chord count a slide is affine in the two heights: the spiral's samples are
+    // w_z = z1 + t (z2 − z1) above a fixed plan point, and an end p slides to 1.5 times the way
+    // to the height p_z + s (w_z − p_z) where p -> w passes closest to its tangent line, with s
+    // fixed by the plan. Replaying the slides taken carries the exact derivatives of the heights
+    // OpenSim stops at (its iterate, not the fixed point: the stop is 0.1° off tangency)
+    T z1 = out.r1[2], z2 = out.r2[2], s1(0.0), s2(0.0);
+    int cached = 0;
+    double t = 0.0;
+    const auto along = [&](const V3<T>& p, const V3<T>& r, double at) {
+      const V3<T> zero = V3<T>::Zero();
+      const V3<T> w = spiralPoint<T>(R, zero, zero, ax, uu, sense, at, theta);
+      const Eigen::Matrix<T, 2, 1> pw = w.template head<2>() - p.template head<2>();
+      return T((r.template head<2>() - p.template head<2>()).dot(pw) / pw.squaredNorm());
+    };
+    for (int k = 0; k < count; ++k) {
+      if (slides[k].segments != cached) {
+        cached = slides[k].segments;
+        t = 1.0 / cached;
+        s1 = along(p1, out.r1, t);
+        s2 = along(p2, out.r2, 1.0 - t);
+      }
+      const T w1z = z1 + t * (z2 - z1), w2z = z1 + (1.0 - t) * (z2 - z1);
+      if (slides[k].moved1) z1 += 1.5 * (p1[2] + s1 * (w1z - p1[2]) - z1);
+      if (slides[k].moved2) z2 += 1.5 * (p2[2] + s2 * (w2z - p2[2]) - z2);
+    }
+    // the values are the plain-double loop's (the replay's differ by rounding)
+    z1.value() = r1[2];
+    z2.value() = r2[2];
+    out.r1[2] = z1;
+    out.r2[2] = z2;
+    out.arc = sqrt(R * theta * (R * theta) + (z2 - z1) * (z2 - z1));
+    out.arc.value() = arc;
   }
   out.wrapped = true;
   return out;
