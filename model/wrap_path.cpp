@@ -752,6 +752,7 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
   struct Slide {
     int segments;
     bool moved1, moved2;
+    double z1, z2;  // the heights it started from
   };
   Slide slides[100];
   int count = 0;
@@ -768,10 +769,11 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
     const double t = 1.0 / segments;
     const Eigen::Vector3d w1 = spiralPoint<double>(R, r1a_, axial, axis1, u, sense, t, angle);
     const Eigen::Vector3d w2 = spiralPoint<double>(R, r1a_, axial, axis1, u, sense, 1.0 - t, angle);
+    const double z1 = r1[2], z2 = r2[2];
     const bool moved1 = adjustTangentPoint<double>(q1, r1, w1);
     const bool moved2 = adjustTangentPoint<double>(q2, r2, w2);
     if (!moved1 && !moved2) break;
-    slides[count++] = {segments, moved1, moved2};
+    slides[count++] = {segments, moved1, moved2, z1, z2};
   }
   if constexpr (std::is_same_v<T, double>) {
     out.r1 = r1;
@@ -781,35 +783,66 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
     // For a given chord count a slide is affine in the two heights: the spiral's samples are
     // w_z = z1 + t (z2 − z1) above a fixed plan point, and an end p slides to 1.5 times the way
     // to the height p_z + s (w_z − p_z) where p -> w passes closest to its tangent line, with s
-    // fixed by the plan. Replaying the slides taken carries the exact derivatives of the heights
-    // OpenSim stops at (its iterate, not the fixed point: the stop is 0.1° off tangency)
-    T z1 = out.r1[2], z2 = out.r2[2], s1(0.0), s2(0.0);
-    int cached = 0;
-    double t = 0.0;
+    // fixed by the plan. The derivatives of the heights OpenSim stops at (its iterate, not the
+    // fixed point: the stop is 0.1° off tangency) by a reverse sweep over the slides taken,
+    // onto the parameters: the heights before the first slide, p1_z, p2_z and each chord
+    // count's s1, s2, which carry the rest
     const auto along = [&](const V3<T>& p, const V3<T>& r, double at) {
       const V3<T> zero = V3<T>::Zero();
       const V3<T> w = spiralPoint<T>(R, zero, zero, ax, uu, sense, at, theta);
       const Eigen::Matrix<T, 2, 1> pw = w.template head<2>() - p.template head<2>();
       return T((r.template head<2>() - p.template head<2>()).dot(pw) / pw.squaredNorm());
     };
+    thread_local std::vector<T> param;
+    thread_local std::vector<double> partial1, partial2;
+    param.assign({out.r1[2], out.r2[2], p1[2], p2[2]});
+    int group[100];  // where each slide's s1 is in param (s2 follows)
     for (int k = 0; k < count; ++k) {
-      if (slides[k].segments != cached) {
-        cached = slides[k].segments;
-        t = 1.0 / cached;
-        s1 = along(p1, out.r1, t);
-        s2 = along(p2, out.r2, 1.0 - t);
+      if (k == 0 || slides[k].segments != slides[k - 1].segments) {
+        const double t = 1.0 / slides[k].segments;
+        param.push_back(along(p1, out.r1, t));
+        param.push_back(along(p2, out.r2, 1.0 - t));
       }
-      const T w1z = z1 + t * (z2 - z1), w2z = z1 + (1.0 - t) * (z2 - z1);
-      if (slides[k].moved1) z1 += 1.5 * (p1[2] + s1 * (w1z - p1[2]) - z1);
-      if (slides[k].moved2) z2 += 1.5 * (p2[2] + s2 * (w2z - p2[2]) - z2);
+      group[k] = static_cast<int>(param.size()) - 2;
     }
-    // the values are the plain-double loop's (the replay's differ by rounding)
-    z1.value() = r1[2];
-    z2.value() = r2[2];
-    out.r1[2] = z1;
-    out.r2[2] = z2;
-    out.arc = sqrt(R * theta * (R * theta) + (z2 - z1) * (z2 - z1));
-    out.arc.value() = arc;
+    partial1.assign(param.size(), 0.0);
+    partial2.assign(param.size(), 0.0);
+    double* partial[2] = {partial1.data(), partial2.data()};
+    Eigen::Matrix2d L = Eigen::Matrix2d::Identity();  // ∂(final heights)/∂(heights before slide k)
+    for (int k = count - 1; k >= 0; --k) {
+      const Slide& sl = slides[k];
+      const double t = 1.0 / sl.segments;
+      const int g = group[k];
+      const double s1 = val(param[g]), s2 = val(param[g + 1]);
+      Eigen::Matrix2d A = Eigen::Matrix2d::Identity();
+      if (sl.moved1) {
+        A.row(0) << -0.5 + 1.5 * s1 * (1.0 - t), 1.5 * s1 * t;
+        const double w1z = sl.z1 + t * (sl.z2 - sl.z1);
+        for (int o = 0; o < 2; ++o) {
+          partial[o][2] += L(o, 0) * 1.5 * (1.0 - s1);
+          partial[o][g] += L(o, 0) * 1.5 * (w1z - q1[2]);
+        }
+      }
+      if (sl.moved2) {
+        A.row(1) << 1.5 * s2 * t, -0.5 + 1.5 * s2 * (1.0 - t);
+        const double w2z = sl.z1 + (1.0 - t) * (sl.z2 - sl.z1);
+        for (int o = 0; o < 2; ++o) {
+          partial[o][3] += L(o, 1) * 1.5 * (1.0 - s2);
+          partial[o][g + 1] += L(o, 1) * 1.5 * (w2z - q2[2]);
+        }
+      }
+      L = (L * A).eval();
+    }
+    for (int o = 0; o < 2; ++o) {
+      partial[o][0] += L(o, 0);
+      partial[o][1] += L(o, 1);
+    }
+    const int n = static_cast<int>(param.size());
+    out.r1[2] = fromPartials(r1[2], partial1.data(), param.data(), n);
+    out.r2[2] = fromPartials(r2[2], partial2.data(), param.data(), n);
+    const T dz = out.r2[2] - out.r1[2];
+    out.arc = sqrt(R * theta * (R * theta) + dz * dz);
+    out.arc.value() = arc;  // the loop's value (the same but for rounding)
   }
   out.wrapped = true;
   return out;
