@@ -632,17 +632,20 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
     out.inside = true;
     return out;
   }
-  const V3<T> cylStart(T(0.0), T(0.0), T(-halfL)), cylEnd(T(0.0), T(0.0), T(halfL));
-  V3<T> near12, near00;
-  T t12, t00;
-  if (!closestOfLines<T>(p1, p2, cylStart, cylEnd, near12, t12, near00, t00)) return out;
-  const bool cuts =
-      val((near12 - near00).squaredNorm()) < R * R && val(t12) > 0.0 && val(t12) < 1.0;
+  // what only decides a branch is taken in plain doubles
+  const Eigen::Vector3d q1 = value(p1), q2 = value(p2);
+  Eigen::Vector3d near12, near00;
+  double t12, t00;
+  if (!closestOfLines<double>(q1, q2, Eigen::Vector3d(0.0, 0.0, -halfL),
+                              Eigen::Vector3d(0.0, 0.0, halfL), near12, t12, near00, t00))
+    return out;
+  const bool cuts = (near12 - near00).squaredNorm() < R * R && t12 > 0.0 && t12 < 1.0;
   if (!constrained) {
     if (!cuts) return out;
     out.mandatory = true;
   }
   const V3<T> p11(T(0.0), T(0.0), p1[2]), p22(T(0.0), T(0.0), p2[2]);
+  const Eigen::Vector3d q11(0.0, 0.0, q1[2]), q22(0.0, 0.0, q2[2]);
   const V3<T> dn(T(0.0), T(0.0), T(1.0));
   // each end's two tangent lines' points in its cross-section
   const auto candidates = [&](const V3<T>& p, const V3<T>& pAxis, const T& rho, V3<T>& ra,
@@ -663,13 +666,14 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
     if (s1 == sign || s2 == sign) {
       if (cuts) {
         out.mandatory = true;
-      } else if (!(s1 != s2 && dsign(val(near12[axis])) != sign)) {
+      } else if (!(s1 != s2 && dsign(near12[axis]) != sign)) {
         return out;
       }
     }
-    const V3<T> r1am = r1a - p11, r1bm = r1b - p11, r2am = r2a - p22, r2bm = r2b - p22;
-    const double alpha = std::acos(val(r1am.dot(r2bm) / (r1am.norm() * r2bm.norm())));
-    const double beta = std::acos(val(r1bm.dot(r2am) / (r1bm.norm() * r2am.norm())));
+    const Eigen::Vector3d r1am = value(r1a) - q11, r1bm = value(r1b) - q11, r2am = value(r2a) - q22,
+                          r2bm = value(r2b) - q22;
+    const double alpha = std::acos(r1am.dot(r2bm) / (r1am.norm() * r2bm.norm()));
+    const double beta = std::acos(r1bm.dot(r2am) / (r1bm.norm() * r2am.norm()));
     const auto active = [&](const V3<T>& r) { return dsign(val(r[axis])) == sign; };
     // OpenSim's table: which pair, and whether that pair goes the far way round
     const auto take = [&](bool aFirst) {
@@ -691,13 +695,15 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
       take(alpha > beta);
       farSide = true;
     }
-    const V3<T> sumMusc = (out.r1 - p1) + (out.r2 - p2), sumR = (out.r1 - p11) + (out.r2 - p22);
-    longWrap = val(sumR.dot(sumMusc)) < 0.0;
+    const Eigen::Vector3d t1 = value(out.r1), t2 = value(out.r2);
+    const Eigen::Vector3d sumMusc = (t1 - q1) + (t2 - q2), sumR = (t1 - q11) + (t2 - q22);
+    longWrap = sumR.dot(sumMusc) < 0.0;
   } else {
-    const V3<T> r1am = (r1a - p11).normalized(), r1bm = (r1b - p11).normalized(),
-                r2am = (r2a - p22).normalized(), r2bm = (r2b - p22).normalized();
-    const double d1 = val(r1am.dot(r2am)), d2 = val(r1am.dot(r2bm)), d3 = val(r1bm.dot(r2am)),
-                 d4 = val(r1bm.dot(r2bm));
+    const Eigen::Vector3d r1am = (value(r1a) - q11).normalized(),
+                          r1bm = (value(r1b) - q11).normalized(),
+                          r2am = (value(r2a) - q22).normalized(),
+                          r2bm = (value(r2b) - q22).normalized();
+    const double d1 = r1am.dot(r2am), d2 = r1am.dot(r2bm), d3 = r1bm.dot(r2am), d4 = r1bm.dot(r2bm);
     if (d1 > d2 && d1 > d3 && d1 > d4) {
       out.r1 = r1a, out.r2 = r2a;
     } else if (d2 > d3 && d2 > d4) {
@@ -756,7 +762,7 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
   };
   Slide slides[100];
   int count = 0;
-  const Eigen::Vector3d q1 = value(p1), q2 = value(p2), u = value(uu), axis1 = value(ax);
+  const Eigen::Vector3d u = value(uu), axis1 = value(ax);
   const double angle = val(theta);
   Eigen::Vector3d r1 = value(out.r1), r2 = value(out.r2);
   double arc = 0.0;
