@@ -365,7 +365,7 @@ V3<T> fanSum(const Eigen::Vector3d& a, const V3<T>& R1, const V3<T>& R2) {
 }
 
 template <class T>
-Result<T> ellipsoidWrap(const WrapObject& w, const V3<T>& P1, const V3<T>& P2) {
+Result<T> ellipsoidWrap(const WrapObject& w, const V3<T>& P1, const V3<T>& P2, bool decideOnly) {
   using std::sqrt;
   Result<T> out;
   const double factor = 3.0 / w.dimensions.sum();
@@ -386,6 +386,10 @@ Result<T> ellipsoidWrap(const WrapObject& w, const V3<T>& P1, const V3<T>& P2) {
   if (val(disc) < 0.0) return out;
   const T l1 = (-bb + sqrt(disc)) / (2.0 * aa), l2 = (-bb - sqrt(disc)) / (2.0 * aa);
   if (!(0.0 < val(l1) && val(l1) < 1.0) || !(0.0 < val(l2) && val(l2) < 1.0)) return out;
+  if (decideOnly) {
+    out.wrapped = true;
+    return out;
+  }
   const V3<T> r1 = p2 + l1 * p1p2, r2 = p2 + l2 * p1p2, r1r2 = r2 - r1;
 
   // c1, the surface point that fixes the wrapping plane: the axial point where the line crosses
@@ -620,7 +624,7 @@ bool adjustTangentPoint(const V3<T>& pt, V3<T>& r, const V3<T>& w) {
 }
 
 template <class T>
-Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
+Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2, bool decideOnly) {
   using std::acos;
   using std::sqrt;
   Result<T> out;
@@ -744,6 +748,10 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
   slide(out.r2, p22, p11);
   const auto outside = [&](const V3<T>& r) { return val(r[2]) < -halfL || val(r[2]) > halfL; };
   if (outside(out.r1) && outside(out.r2)) return Result<T>();
+  if (decideOnly) {
+    out.wrapped = true;
+    return out;
+  }
   // the spiral (helix) between the tangent points, which slide until the straight parts meet
   // the spiral's first and last chords (2 mm apart) within 0.1° (at most 100 times). A slide
   // moves a tangent point along its line of tangency (its height alone), so the spiral's plan
@@ -854,26 +862,28 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
   return out;
 }
 
+/** `decideOnly`: as far as whether the segment wraps (the cylinder and the ellipsoid stop where
+ * that is settled; the sphere's quadrant rules settle it late, and it is cheap). */
 template <class T>
-Result<T> wrapOf(const WrapObject& w, const V3<T>& a, const V3<T>& b) {
+Result<T> wrapOf(const WrapObject& w, const V3<T>& a, const V3<T>& b, bool decideOnly) {
   switch (w.shape) {
     case WrapObject::Shape::Cylinder:
-      return cylinderWrap<T>(w, a, b);
+      return cylinderWrap<T>(w, a, b, decideOnly);
     case WrapObject::Shape::Sphere:
       return sphereWrap<T>(w, a, b);
     case WrapObject::Shape::Ellipsoid:
       break;
   }
-  return ellipsoidWrap<T>(w, a, b);
+  return ellipsoidWrap<T>(w, a, b, decideOnly);
 }
 
 }  // namespace
 
 WrapPath calcWrapPath(const WrapObject& w, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2) {
-  // plain doubles first: most segments a wrap is tried on do not wrap, and those need no
-  // derivatives (the differentiated pass takes the same branches: its values are the same
-  // operations on the same numbers)
-  const Result<double> plain = wrapOf<double>(w, p1, p2);
+  // plain doubles first, as far as whether it wraps: most segments a wrap is tried on do not,
+  // and those need no derivatives (the differentiated pass takes the same branches: its values
+  // are the same operations on the same numbers)
+  const Result<double> plain = wrapOf<double>(w, p1, p2, true);
   if (!plain.wrapped) {
     WrapPath out;
     out.inside = plain.inside;
@@ -884,7 +894,7 @@ WrapPath calcWrapPath(const WrapObject& w, const Eigen::Vector3d& p1, const Eige
     a[k] = AD(p1[k], 6, k);
     b[k] = AD(p2[k], 6, 3 + k);
   }
-  const Result<AD> r = wrapOf<AD>(w, a, b);
+  const Result<AD> r = wrapOf<AD>(w, a, b, false);
   WrapPath out;
   out.inside = r.inside;
   if (!r.wrapped) return out;
