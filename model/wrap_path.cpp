@@ -7,7 +7,9 @@
 // iteration stopped at a residual of 1e-4; here the same point (the plane, the ellipsoid and
 // the polar plane of the end point meet there) comes in closed form, the root nearer OpenSim's
 // starting point. Everything is written once over a scalar type and evaluated with forward-mode
-// derivatives in the six coordinates of p1 and p2; the branches are taken on the values.
+// derivatives in the six coordinates of p1 and p2; the branches are taken on the values. The
+// iterations run in plain doubles: the cylinder's tangent slides (their derivatives by a reverse
+// sweep, each slide being affine in the two heights) and the ellipsoid's fan and chord sum.
 #include "model/wrap_path.h"
 
 #include <unsupported/Eigen/AutoDiff>
