@@ -5,9 +5,10 @@
 // differences of those lengths in the coordinates (h = 1e-6 rad; OpenSim's ellipsoid length
 // jumps by ~1e-8 m where its chord count changes, so a frame whose one-sided differences
 // disagree is skipped and the skipped share is bounded); (3) each wrap's length gradient against
-// central differences in p1, p2 (h = 1e-6 m); (4) an independent numerical geodesic where OpenSim's path is
-// one: the sphere's great circle against a shot geodesic (RK4 on the geodesic ODE), the
-// cylinder's adjusted spiral against the unrolled straight line; (5) the ellipsoid's
+// central differences in p1, p2 (h = 1e-6 m; 1e-7 m where the cylinder's chord count changes
+// while it slides); (4) an independent numerical geodesic where OpenSim's path is one: the
+// sphere's great circle against a shot geodesic (RK4 on the geodesic ODE), the cylinder's adjusted
+// spiral against the unrolled straight line; (5) the ellipsoid's
 // construction evaluated again by other means: tangency and the wrapping plane checked on the
 // result, its chord sum recomputed with ray-surface crossings found by bisection.
 #include "model/wrap_path.h"
@@ -257,6 +258,33 @@ TEST(WrapPath, LengthGradientMatchesCentralDifferences) {
         EXPECT_NEAR(p.grad1[k], d1, 1e-6) << k << " shape " << static_cast<int>(c.object.shape);
         EXPECT_NEAR(p.grad2[k], d2, 1e-6) << k << " shape " << static_cast<int>(c.object.shape);
       }
+    }
+  }
+}
+
+// The cylinder's tangent slides carry their derivatives by a reverse sweep in which each chord
+// count has its own coefficients; on these end points (a 0.2 m cylinder) the chord count changes
+// while the points slide (twice, twice and three times). OpenSim's length jumps where the slide
+// count or a chord count changes, which a 1e-6 m step already crosses on the last of them, so the
+// differences here are taken with h = 1e-7 m.
+TEST(WrapPath, CylinderGradientWhereTheChordCountChangesWhileSliding) {
+  const WrapObject w = cylinder(0.016, 0.2);
+  using V = Eigen::Vector3d;
+  const V ends[3][2] = {{V(0.0507, 0.0035, 0.0209), V(-0.0319, 0.0044, -0.0329)},
+                        {V(0.0479, -0.0038, 0.0035), V(-0.0399, -0.0030, 0.0314)},
+                        {V(0.0509, 0.0046, 0.0302), V(-0.0314, 0.0098, -0.0183)}};
+  for (const auto& [p1, p2] : ends) {
+    const WrapPath p = calcWrapPath(w, p1, p2);
+    ASSERT_TRUE(p.wrapped);
+    const double h = 1e-7;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d e = h * Eigen::Vector3d::Unit(k);
+      const double d1 =
+          (calcWrapPath(w, p1 + e, p2).length - calcWrapPath(w, p1 - e, p2).length) / (2 * h);
+      const double d2 =
+          (calcWrapPath(w, p1, p2 + e).length - calcWrapPath(w, p1, p2 - e).length) / (2 * h);
+      EXPECT_NEAR(p.grad1[k], d1, 1e-6) << k << " p1 " << p1.transpose();
+      EXPECT_NEAR(p.grad2[k], d2, 1e-6) << k << " p1 " << p1.transpose();
     }
   }
 }
