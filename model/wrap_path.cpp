@@ -7,7 +7,9 @@
 // iteration stopped at a residual of 1e-4; here the same point (the plane, the ellipsoid and
 // the polar plane of the end point meet there) comes in closed form, the root nearer OpenSim's
 // starting point. Everything is written once over a scalar type and evaluated with forward-mode
-// derivatives in the six coordinates of p1 and p2; the branches are taken on the values.
+// derivatives in the six coordinates of p1 and p2; the branches are taken on the values. The
+// iterations run in plain doubles: the cylinder's tangent slides (their derivatives by a reverse
+// sweep, each slide being affine in the two heights) and the ellipsoid's fan and chord sum.
 #include "model/wrap_path.h"
 
 #include <unsupported/Eigen/AutoDiff>
@@ -365,7 +367,7 @@ V3<T> fanSum(const Eigen::Vector3d& a, const V3<T>& R1, const V3<T>& R2) {
 }
 
 template <class T>
-Result<T> ellipsoidWrap(const WrapObject& w, const V3<T>& P1, const V3<T>& P2) {
+Result<T> ellipsoidWrap(const WrapObject& w, const V3<T>& P1, const V3<T>& P2, bool decideOnly) {
   using std::sqrt;
   Result<T> out;
   const double factor = 3.0 / w.dimensions.sum();
@@ -386,6 +388,10 @@ Result<T> ellipsoidWrap(const WrapObject& w, const V3<T>& P1, const V3<T>& P2) {
   if (val(disc) < 0.0) return out;
   const T l1 = (-bb + sqrt(disc)) / (2.0 * aa), l2 = (-bb - sqrt(disc)) / (2.0 * aa);
   if (!(0.0 < val(l1) && val(l1) < 1.0) || !(0.0 < val(l2) && val(l2) < 1.0)) return out;
+  if (decideOnly) {
+    out.wrapped = true;
+    return out;
+  }
   const V3<T> r1 = p2 + l1 * p1p2, r2 = p2 + l2 * p1p2, r1r2 = r2 - r1;
 
   // c1, the surface point that fixes the wrapping plane: the axial point where the line crosses
@@ -620,7 +626,7 @@ bool adjustTangentPoint(const V3<T>& pt, V3<T>& r, const V3<T>& w) {
 }
 
 template <class T>
-Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
+Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2, bool decideOnly) {
   using std::acos;
   using std::sqrt;
   Result<T> out;
@@ -632,17 +638,20 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
     out.inside = true;
     return out;
   }
-  const V3<T> cylStart(T(0.0), T(0.0), T(-halfL)), cylEnd(T(0.0), T(0.0), T(halfL));
-  V3<T> near12, near00;
-  T t12, t00;
-  if (!closestOfLines<T>(p1, p2, cylStart, cylEnd, near12, t12, near00, t00)) return out;
-  const bool cuts =
-      val((near12 - near00).squaredNorm()) < R * R && val(t12) > 0.0 && val(t12) < 1.0;
+  // what only decides a branch is taken in plain doubles
+  const Eigen::Vector3d q1 = value(p1), q2 = value(p2);
+  Eigen::Vector3d near12, near00;
+  double t12, t00;
+  if (!closestOfLines<double>(q1, q2, Eigen::Vector3d(0.0, 0.0, -halfL),
+                              Eigen::Vector3d(0.0, 0.0, halfL), near12, t12, near00, t00))
+    return out;
+  const bool cuts = (near12 - near00).squaredNorm() < R * R && t12 > 0.0 && t12 < 1.0;
   if (!constrained) {
     if (!cuts) return out;
     out.mandatory = true;
   }
   const V3<T> p11(T(0.0), T(0.0), p1[2]), p22(T(0.0), T(0.0), p2[2]);
+  const Eigen::Vector3d q11(0.0, 0.0, q1[2]), q22(0.0, 0.0, q2[2]);
   const V3<T> dn(T(0.0), T(0.0), T(1.0));
   // each end's two tangent lines' points in its cross-section
   const auto candidates = [&](const V3<T>& p, const V3<T>& pAxis, const T& rho, V3<T>& ra,
@@ -663,13 +672,14 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
     if (s1 == sign || s2 == sign) {
       if (cuts) {
         out.mandatory = true;
-      } else if (!(s1 != s2 && dsign(val(near12[axis])) != sign)) {
+      } else if (!(s1 != s2 && dsign(near12[axis]) != sign)) {
         return out;
       }
     }
-    const V3<T> r1am = r1a - p11, r1bm = r1b - p11, r2am = r2a - p22, r2bm = r2b - p22;
-    const double alpha = std::acos(val(r1am.dot(r2bm) / (r1am.norm() * r2bm.norm())));
-    const double beta = std::acos(val(r1bm.dot(r2am) / (r1bm.norm() * r2am.norm())));
+    const Eigen::Vector3d r1am = value(r1a) - q11, r1bm = value(r1b) - q11, r2am = value(r2a) - q22,
+                          r2bm = value(r2b) - q22;
+    const double alpha = std::acos(r1am.dot(r2bm) / (r1am.norm() * r2bm.norm()));
+    const double beta = std::acos(r1bm.dot(r2am) / (r1bm.norm() * r2am.norm()));
     const auto active = [&](const V3<T>& r) { return dsign(val(r[axis])) == sign; };
     // OpenSim's table: which pair, and whether that pair goes the far way round
     const auto take = [&](bool aFirst) {
@@ -691,13 +701,15 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
       take(alpha > beta);
       farSide = true;
     }
-    const V3<T> sumMusc = (out.r1 - p1) + (out.r2 - p2), sumR = (out.r1 - p11) + (out.r2 - p22);
-    longWrap = val(sumR.dot(sumMusc)) < 0.0;
+    const Eigen::Vector3d t1 = value(out.r1), t2 = value(out.r2);
+    const Eigen::Vector3d sumMusc = (t1 - q1) + (t2 - q2), sumR = (t1 - q11) + (t2 - q22);
+    longWrap = sumR.dot(sumMusc) < 0.0;
   } else {
-    const V3<T> r1am = (r1a - p11).normalized(), r1bm = (r1b - p11).normalized(),
-                r2am = (r2a - p22).normalized(), r2bm = (r2b - p22).normalized();
-    const double d1 = val(r1am.dot(r2am)), d2 = val(r1am.dot(r2bm)), d3 = val(r1bm.dot(r2am)),
-                 d4 = val(r1bm.dot(r2bm));
+    const Eigen::Vector3d r1am = (value(r1a) - q11).normalized(),
+                          r1bm = (value(r1b) - q11).normalized(),
+                          r2am = (value(r2a) - q22).normalized(),
+                          r2bm = (value(r2b) - q22).normalized();
+    const double d1 = r1am.dot(r2am), d2 = r1am.dot(r2bm), d3 = r1bm.dot(r2am), d4 = r1bm.dot(r2bm);
     if (d1 > d2 && d1 > d3 && d1 > d4) {
       out.r1 = r1a, out.r2 = r2a;
     } else if (d2 > d3 && d2 > d4) {
@@ -738,6 +750,10 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
   slide(out.r2, p22, p11);
   const auto outside = [&](const V3<T>& r) { return val(r[2]) < -halfL || val(r[2]) > halfL; };
   if (outside(out.r1) && outside(out.r2)) return Result<T>();
+  if (decideOnly) {
+    out.wrapped = true;
+    return out;
+  }
   // the spiral (helix) between the tangent points, which slide until the straight parts meet
   // the spiral's first and last chords (2 mm apart) within 0.1° (at most 100 times). A slide
   // moves a tangent point along its line of tangency (its height alone), so the spiral's plan
@@ -752,10 +768,11 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
   struct Slide {
     int segments;
     bool moved1, moved2;
+    double z1, z2;  // the heights it started from
   };
   Slide slides[100];
   int count = 0;
-  const Eigen::Vector3d q1 = value(p1), q2 = value(p2), u = value(uu), axis1 = value(ax);
+  const Eigen::Vector3d u = value(uu), axis1 = value(ax);
   const double angle = val(theta);
   Eigen::Vector3d r1 = value(out.r1), r2 = value(out.r2);
   double arc = 0.0;
@@ -768,10 +785,11 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
     const double t = 1.0 / segments;
     const Eigen::Vector3d w1 = spiralPoint<double>(R, r1a_, axial, axis1, u, sense, t, angle);
     const Eigen::Vector3d w2 = spiralPoint<double>(R, r1a_, axial, axis1, u, sense, 1.0 - t, angle);
+    const double z1 = r1[2], z2 = r2[2];
     const bool moved1 = adjustTangentPoint<double>(q1, r1, w1);
     const bool moved2 = adjustTangentPoint<double>(q2, r2, w2);
     if (!moved1 && !moved2) break;
-    slides[count++] = {segments, moved1, moved2};
+    slides[count++] = {segments, moved1, moved2, z1, z2};
   }
   if constexpr (std::is_same_v<T, double>) {
     out.r1 = r1;
@@ -781,60 +799,93 @@ Result<T> cylinderWrap(const WrapObject& w, const V3<T>& p1, const V3<T>& p2) {
     // For a given chord count a slide is affine in the two heights: the spiral's samples are
     // w_z = z1 + t (z2 − z1) above a fixed plan point, and an end p slides to 1.5 times the way
     // to the height p_z + s (w_z − p_z) where p -> w passes closest to its tangent line, with s
-    // fixed by the plan. Replaying the slides taken carries the exact derivatives of the heights
-    // OpenSim stops at (its iterate, not the fixed point: the stop is 0.1° off tangency)
-    T z1 = out.r1[2], z2 = out.r2[2], s1(0.0), s2(0.0);
-    int cached = 0;
-    double t = 0.0;
+    // fixed by the plan. The derivatives of the heights OpenSim stops at (its iterate, not the
+    // fixed point: the stop is 0.1° off tangency) by a reverse sweep over the slides taken,
+    // onto the parameters: the heights before the first slide, p1_z, p2_z and each chord
+    // count's s1, s2, which carry the rest
     const auto along = [&](const V3<T>& p, const V3<T>& r, double at) {
       const V3<T> zero = V3<T>::Zero();
       const V3<T> w = spiralPoint<T>(R, zero, zero, ax, uu, sense, at, theta);
       const Eigen::Matrix<T, 2, 1> pw = w.template head<2>() - p.template head<2>();
       return T((r.template head<2>() - p.template head<2>()).dot(pw) / pw.squaredNorm());
     };
+    thread_local std::vector<T> param;
+    thread_local std::vector<double> partial1, partial2;
+    param.assign({out.r1[2], out.r2[2], p1[2], p2[2]});
+    int group[100];  // where each slide's s1 is in param (s2 follows)
     for (int k = 0; k < count; ++k) {
-      if (slides[k].segments != cached) {
-        cached = slides[k].segments;
-        t = 1.0 / cached;
-        s1 = along(p1, out.r1, t);
-        s2 = along(p2, out.r2, 1.0 - t);
+      if (k == 0 || slides[k].segments != slides[k - 1].segments) {
+        const double t = 1.0 / slides[k].segments;
+        param.push_back(along(p1, out.r1, t));
+        param.push_back(along(p2, out.r2, 1.0 - t));
       }
-      const T w1z = z1 + t * (z2 - z1), w2z = z1 + (1.0 - t) * (z2 - z1);
-      if (slides[k].moved1) z1 += 1.5 * (p1[2] + s1 * (w1z - p1[2]) - z1);
-      if (slides[k].moved2) z2 += 1.5 * (p2[2] + s2 * (w2z - p2[2]) - z2);
+      group[k] = static_cast<int>(param.size()) - 2;
     }
-    // the values are the plain-double loop's (the replay's differ by rounding)
-    z1.value() = r1[2];
-    z2.value() = r2[2];
-    out.r1[2] = z1;
-    out.r2[2] = z2;
-    out.arc = sqrt(R * theta * (R * theta) + (z2 - z1) * (z2 - z1));
-    out.arc.value() = arc;
+    partial1.assign(param.size(), 0.0);
+    partial2.assign(param.size(), 0.0);
+    double* partial[2] = {partial1.data(), partial2.data()};
+    Eigen::Matrix2d L = Eigen::Matrix2d::Identity();  // ∂(final heights)/∂(heights before slide k)
+    for (int k = count - 1; k >= 0; --k) {
+      const Slide& sl = slides[k];
+      const double t = 1.0 / sl.segments;
+      const int g = group[k];
+      const double s1 = val(param[g]), s2 = val(param[g + 1]);
+      Eigen::Matrix2d A = Eigen::Matrix2d::Identity();
+      if (sl.moved1) {
+        A.row(0) << -0.5 + 1.5 * s1 * (1.0 - t), 1.5 * s1 * t;
+        const double w1z = sl.z1 + t * (sl.z2 - sl.z1);
+        for (int o = 0; o < 2; ++o) {
+          partial[o][2] += L(o, 0) * 1.5 * (1.0 - s1);
+          partial[o][g] += L(o, 0) * 1.5 * (w1z - q1[2]);
+        }
+      }
+      if (sl.moved2) {
+        A.row(1) << 1.5 * s2 * t, -0.5 + 1.5 * s2 * (1.0 - t);
+        const double w2z = sl.z1 + (1.0 - t) * (sl.z2 - sl.z1);
+        for (int o = 0; o < 2; ++o) {
+          partial[o][3] += L(o, 1) * 1.5 * (1.0 - s2);
+          partial[o][g + 1] += L(o, 1) * 1.5 * (w2z - q2[2]);
+        }
+      }
+      L = (L * A).eval();
+    }
+    for (int o = 0; o < 2; ++o) {
+      partial[o][0] += L(o, 0);
+      partial[o][1] += L(o, 1);
+    }
+    const int n = static_cast<int>(param.size());
+    out.r1[2] = fromPartials(r1[2], partial1.data(), param.data(), n);
+    out.r2[2] = fromPartials(r2[2], partial2.data(), param.data(), n);
+    const T dz = out.r2[2] - out.r1[2];
+    out.arc = sqrt(R * theta * (R * theta) + dz * dz);
+    out.arc.value() = arc;  // the loop's value (the same but for rounding)
   }
   out.wrapped = true;
   return out;
 }
 
+/** `decideOnly`: as far as whether the segment wraps (the cylinder and the ellipsoid stop where
+ * that is settled; the sphere's quadrant rules settle it late, and it is cheap). */
 template <class T>
-Result<T> wrapOf(const WrapObject& w, const V3<T>& a, const V3<T>& b) {
+Result<T> wrapOf(const WrapObject& w, const V3<T>& a, const V3<T>& b, bool decideOnly) {
   switch (w.shape) {
     case WrapObject::Shape::Cylinder:
-      return cylinderWrap<T>(w, a, b);
+      return cylinderWrap<T>(w, a, b, decideOnly);
     case WrapObject::Shape::Sphere:
       return sphereWrap<T>(w, a, b);
     case WrapObject::Shape::Ellipsoid:
       break;
   }
-  return ellipsoidWrap<T>(w, a, b);
+  return ellipsoidWrap<T>(w, a, b, decideOnly);
 }
 
 }  // namespace
 
 WrapPath calcWrapPath(const WrapObject& w, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2) {
-  // plain doubles first: most segments a wrap is tried on do not wrap, and those need no
-  // derivatives (the differentiated pass takes the same branches: its values are the same
-  // operations on the same numbers)
-  const Result<double> plain = wrapOf<double>(w, p1, p2);
+  // plain doubles first, as far as whether it wraps: most segments a wrap is tried on do not,
+  // and those need no derivatives (the differentiated pass takes the same branches: its values
+  // are the same operations on the same numbers)
+  const Result<double> plain = wrapOf<double>(w, p1, p2, true);
   if (!plain.wrapped) {
     WrapPath out;
     out.inside = plain.inside;
@@ -845,7 +896,7 @@ WrapPath calcWrapPath(const WrapObject& w, const Eigen::Vector3d& p1, const Eige
     a[k] = AD(p1[k], 6, k);
     b[k] = AD(p2[k], 6, 3 + k);
   }
-  const Result<AD> r = wrapOf<AD>(w, a, b);
+  const Result<AD> r = wrapOf<AD>(w, a, b, false);
   WrapPath out;
   out.inside = r.inside;
   if (!r.wrapped) return out;
