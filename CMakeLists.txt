@@ -78,9 +78,9 @@ sinew_library(sinew_data DIRS capture/io capture/signal PUBLIC_LIBS sinew_base E
 sinew_library(sinew_model DIRS model
   PUBLIC_LIBS ${Simbody_LIBRARIES} Eigen3::Eigen sinew_base sinew_data PRIVATE_LIBS yaml-cpp tinyxml2::tinyxml2)
 target_include_directories(sinew_model SYSTEM PUBLIC ${Simbody_INCLUDE_DIR})
-# the wrap constructions run in Eigen's forward-mode scalar: at -O2 with Eigen's assertions its
-# six-wide derivative loops stay out of line, several times slower (issue 15, README "Wrapping")
-set_source_files_properties(model/wrap_path.cpp PROPERTIES COMPILE_OPTIONS "-O3;-DEIGEN_NO_DEBUG")
+# the wrap constructions run in Eigen's forward-mode scalar: at -O2 its six-wide derivative loops
+# stay out of line, several times slower (issue 15, README "Wrapping"); EIGEN_NO_DEBUG is global
+set_source_files_properties(model/wrap_path.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 sinew_library(sinew_capture DIRS capture PUBLIC_LIBS sinew_model sinew_data PRIVATE_LIBS yaml-cpp)
 # Simbody's SimTKmath exports an old copy of SUNDIALS' N_Vector functions (N_VNew_Serial, ...)
 # under the same names. Every executable puts the SUNDIALS libraries ahead of everything on its

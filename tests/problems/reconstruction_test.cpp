@@ -168,11 +168,14 @@ TEST(Reconstruction, StaticOptimizationSolutionOfTheWholebodyDemo) {
   EXPECT_GT(onFloor.timeToExceed, 1.5 * loads.timeToExceed);
   EXPECT_LT(onFloor.overallRmsErrorDeg, 1.0);
 
-  ReconstructionOptions tracked = contact;
-  tracked.recomputeForces = true;
-  tracked.kp = 10000.0;
-  tracked.kd = 200.0;
-  const ReconstructionResult fb = reconstruct(*model, in, tracked);
+  // what `--feedback 10000,200 --forces recomputed` sets on top of the other options
+  auto withFeedback = [](ReconstructionOptions o) {
+    o.recomputeForces = true;
+    o.kp = 10000.0;
+    o.kd = 200.0;
+    return o;
+  };
+  const ReconstructionResult fb = reconstruct(*model, in, withFeedback(contact));
   ASSERT_TRUE(fb.stopReason.empty()) << fb.stopReason;
   EXPECT_LT(fb.overallRmsErrorDeg, 1.0);
   EXPECT_GT(fb.feedbackShare.maxCoeff(), 0.0);
@@ -192,11 +195,7 @@ TEST(Reconstruction, StaticOptimizationSolutionOfTheWholebodyDemo) {
   // about 3500 steps per trial second and 18 error-test failures over the 80 samples; with C²
   // inputs and linear loads 7600 and 1.7 per sample (first 1 s), without the muscles' springs and
   // dampers in the Newton matrix 6300 steps per trial second with the same C⁴ inputs
-  ReconstructionOptions command;
-  command.recomputeForces = true;
-  command.kp = 10000.0;
-  command.kd = 200.0;
-  const ReconstructionResult cmd = reconstruct(*model, in, command);
+  const ReconstructionResult cmd = reconstruct(*model, in, withFeedback(ReconstructionOptions{}));
   ASSERT_TRUE(cmd.stopReason.empty()) << cmd.stopReason;
   EXPECT_LT(cmd.overallRmsErrorDeg, 0.05);
   const double seconds = cmd.replay.time[cmd.replay.time.size() - 1] - cmd.replay.time[0];
